@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
@@ -198,7 +199,7 @@ class SplineCurve(PlanarCurve):
         t = np.concatenate([[0.0], np.cumsum(chord)])
         self._xy = CubicSpline(t, pts, bc_type="not-a-knot")
         dense_t = np.unique(
-            np.concatenate([np.linspace(a, b, samples_per_knot + 1) for a, b in zip(t[:-1], t[1:])])
+            np.concatenate([np.linspace(a, b, samples_per_knot + 1) for a, b in pairwise(t)])
         )
         nodes, weights = np.polynomial.legendre.leggauss(8)
         mid, half = 0.5 * (dense_t[1:] + dense_t[:-1]), 0.5 * np.diff(dense_t)

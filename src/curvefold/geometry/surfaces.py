@@ -17,7 +17,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
+from scipy.interpolate import make_interp_spline
 from shapely.geometry import Polygon
 
 from curvefold.geometry.curves import PlanarCurve
@@ -112,7 +112,7 @@ class GeneralizedCone(DevelopableSurface):
     S(u, r) = A + r·e(u) with e(u) = (X(u) − A)/|X(u) − A| and r ≥ 0 the distance from the apex [mm].
     The flat development puts the apex at the origin and the ruling u at polar angle ψ(u) from +y
     (clockwise), ψ(u) = ∫|e′| du, the arc length of e(u) on the unit sphere: flat = r·(sin ψ, cos ψ).
-    ψ(u) is integrated by Gauss–Legendre quadrature and interpolated with its exact derivative, so the
+    ψ(u) is integrated by Gauss–Legendre quadrature and interpolated by quintic splines, so the
     development is isometric to ~1e-12.
     """
 
@@ -131,9 +131,10 @@ class GeneralizedCone(DevelopableSurface):
         speed_q = self._angular_speed(uq).reshape(len(mid), -1)
         psi = np.concatenate([[0.0], np.cumsum((speed_q * weights).sum(axis=1) * half)])
         psi -= np.interp(0.5 * (self.u_min + self.u_max), u, psi)
-        speed = self._angular_speed(u)
-        self._psi_of_u = CubicHermiteSpline(u, psi, speed)
-        self._u_of_psi = CubicHermiteSpline(psi, u, 1.0 / speed)
+        # quintic interpolants keep the development smooth to high order: crease curvatures and the
+        # ruling angles of eq. 2 take up to third derivatives of flat curves through ψ(u)
+        self._psi_of_u = make_interp_spline(u, psi, k=5)
+        self._u_of_psi = make_interp_spline(psi, u, k=5)
         self.psi_range = (float(psi[0]), float(psi[-1]))
         if self.psi_range[1] - self.psi_range[0] >= 2 * np.pi:
             raise ValueError("the cone's development wraps more than a full turn: it overlaps itself")

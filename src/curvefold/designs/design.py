@@ -1,0 +1,181 @@
+"""A physical curved-crease sample: surface, two creases, the panel, handles, sheet and material.
+
+The bottom (lower) handle is held fixed and the top (upper) handle is the driven one. The stretch-free
+states are predicted by one of two routes of the paper:
+
+* ``"reflection"`` (both creases planar): the second state is the panel reflected through the lower
+  crease plane, and the top handle moves by the composition of the two reflections;
+* ``"rulings"`` (any crease): the second state is built from the rulings of the rigid lower crease
+  (eqs. 1–3, :mod:`curvefold.geometry.isometry`), and the top handle follows by a rigid fit of its crease.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Literal
+
+import numpy as np
+
+from curvefold.geometry.creases import Crease
+from curvefold.geometry.isometry import InfeasibleStateError, RuledPanel, ruled_isometric_panel
+from curvefold.geometry.meshing import FlatMesh, mesh_flat_region
+from curvefold.geometry.panel import HandleRegion, PanelRegion, handle_region, panel_between
+from curvefold.geometry.rigid import apply, fit_rigid_motion, signed_rotation_angle
+from curvefold.geometry.surfaces import DevelopableSurface
+
+__all__ = ["Design", "StretchFreeState"]
+
+Route = Literal["reflection", "rulings"]
+RULING_SAMPLES = 101
+
+
+@dataclass(frozen=True)
+class StretchFreeState:
+    """One stretch-free configuration of a design.
+
+    Attributes:
+        name: "designed" or "folded".
+        panel_points: the panel mesh's vertices in this state (n, 3) [mm].
+        handle_poses: 4×4 rigid motion of each handle from its designed position, by handle name.
+        handle_rotation: rotation of the driven handle about the hinge axis [rad] in [0, 2π).
+        route: how the state was found.
+        crease_mismatch: RMS distance [mm] between the driven crease carried by the panel and the rigid
+            driven handle's crease (0 when both handles can stay rigid).
+    """
+
+    name: str
+    panel_points: np.ndarray
+    handle_poses: dict[str, np.ndarray]
+    handle_rotation: float
+    route: Route
+    crease_mismatch: float = 0.0
+
+
+@dataclass
+class Design:
+    """A curved-crease shell design (all lengths mm, modulus MPa).
+
+    Attributes:
+        name: preset or user name.
+        surface: the developable surface, as designed.
+        lower, upper: the two creases; the panel lies between them (lower has the smaller v).
+        handle_width: width of each handle's tab beyond its crease [mm].
+        thickness: sheet thickness t [mm].
+        youngs_modulus, poisson_ratio: sheet material (defaults: polypropylene, E = 1500 MPa, ν = 0.4).
+        hinge_axis: (point (3,), unit direction (3,)) about which the driven handle's rotation is measured.
+        parameters: the inputs that built the design (for design.json and reproducibility).
+        mesh_size: target edge length of the panel mesh [mm].
+    """
+
+    name: str
+    surface: DevelopableSurface
+    lower: Crease
+    upper: Crease
+    handle_width: float
+    thickness: float
+    hinge_axis: tuple[np.ndarray, np.ndarray]
+    youngs_modulus: float = 1500.0
+    poisson_ratio: float = 0.4
+    parameters: dict = field(default_factory=dict)
+    mesh_size: float = 1.5
+
+    @cached_property
+    def panel(self) -> PanelRegion:
+        return panel_between(self.surface, self.lower, self.upper)
+
+    @cached_property
+    def handles(self) -> tuple[HandleRegion, HandleRegion]:
+        """(fixed bottom handle, driven top handle)."""
+        w = self.handle_width
+        bottom = handle_region(self.surface, self.lower, -1, w, "bottom_handle", fixed=True)
+        top = handle_region(self.surface, self.upper, +1, w, "top_handle", fixed=False)
+        return bottom, top
+
+    @cached_property
+    def panel_mesh(self) -> FlatMesh:
+        return mesh_flat_region(self.panel.boundary, self.mesh_size)
+
+    @cached_property
+    def handle_meshes(self) -> dict[str, FlatMesh]:
+        return {h.name: mesh_flat_region(h.boundary, self.mesh_size) for h in self.handles}
+
+    def route(self) -> Route:
+        return "reflection" if self.lower.is_planar and self.upper.is_planar else "rulings"
+
+    def _rotation(self, pose: np.ndarray) -> float:
+        return signed_rotation_angle(pose, self.hinge_axis[1])
+
+    @cached_property
+    def states(self) -> tuple[StretchFreeState, StretchFreeState]:
+        """The designed and the folded stretch-free states, by the route the creases allow."""
+        return (self.designed_state(), self.folded_state(self.route()))
+
+    def designed_state(self) -> StretchFreeState:
+        poses = {h.name: np.eye(4) for h in self.handles}
+        points = self.surface.to_3d(self.panel_mesh.vertices)
+        return StretchFreeState("designed", points, poses, 0.0, self.route())
+
+    def folded_state(self, route: Route) -> StretchFreeState:
+        """The second stretch-free state: the panel folded at the fixed (lower) crease."""
+        bottom, top = self.handles
+        flat = self.panel_mesh.vertices
+        if route == "reflection":
+            if not (self.lower.is_planar and self.upper.is_planar):
+                raise ValueError("the reflection route needs both creases planar; use route='rulings'")
+            fold_lower = self.lower.plane.reflection()
+            pose = fold_lower @ self.upper.plane.reflection()
+            points = apply(fold_lower, self.surface.to_3d(flat))
+            poses = {bottom.name: np.eye(4), top.name: pose}
+            return StretchFreeState("folded", points, poses, self._rotation(pose), route)
+        ruled = self.ruled_panel(self.designed_fold_sign() * -1)
+        points = ruled.map_points(flat)
+        carried = ruled.map_points(self.upper.flat)
+        pose, mismatch = fit_rigid_motion(self.upper.xyz, carried)
+        poses = {bottom.name: np.eye(4), top.name: pose}
+        return StretchFreeState("folded", points, poses, self._rotation(pose), route, mismatch)
+
+    def ruled_panel(self, sign: int, samples: int = RULING_SAMPLES) -> RuledPanel:
+        """The panel's stretch-free state of fold sign `sign` from the rulings of the lower crease.
+
+        The crease is resampled to `samples` points: eq. 2 needs third derivatives of the crease, whose
+        round-off grows as the samples get closer (the error is ~1e-9 mm at 101 samples on the reference).
+        """
+        c = self.lower
+        pick = np.unique(np.linspace(0, len(c.u) - 1, samples).round().astype(int))
+        return ruled_isometric_panel(c.flat[pick], c.xyz[pick], self.panel.polygon, sign, c.u[pick])
+
+    def designed_fold_sign(self) -> int:
+        """Which sign of φ = ±arccos(k/K) the designed surface itself has at the lower crease."""
+        ruled = self.ruled_panel(1)
+        probe = self.panel_mesh.vertices
+        error = np.abs(ruled.map_points(probe) - self.surface.to_3d(probe)).max()
+        return 1 if error < 1e-3 * self.panel.lower.length else -1
+
+    def verdicts(self) -> list[dict]:
+        """Feasibility checks of the second state, each {check, ok, detail}."""
+        from curvefold.geometry.intersections import state_intersections
+
+        out = []
+        try:
+            folded = self.states[1]
+        except InfeasibleStateError as err:
+            return [{"check": "second stretch-free state exists", "ok": False, "detail": str(err)}]
+        out.append({"check": "second stretch-free state exists", "ok": True, "detail": folded.route})
+        rigid_ok = folded.crease_mismatch < 1e-3 * self.upper.length
+        out.append(
+            {
+                "check": "both handles stay rigid in the folded state",
+                "ok": bool(rigid_ok),
+                "detail": f"driven-crease mismatch {folded.crease_mismatch:.3g} mm",
+            }
+        )
+        hits = state_intersections(self, folded)
+        out.append(
+            {
+                "check": "folded state free of self-intersection and of handle intersection",
+                "ok": not hits,
+                "detail": "; ".join(hits) if hits else "no intersections",
+            }
+        )
+        return out
