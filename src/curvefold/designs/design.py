@@ -16,8 +16,10 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
+import shapely
 
 from curvefold.geometry.creases import Crease
+from curvefold.geometry.intersections import edges_of, segments_hit_triangles
 from curvefold.geometry.isometry import InfeasibleStateError, RuledPanel, ruled_isometric_panel
 from curvefold.geometry.meshing import FlatMesh, mesh_flat_region
 from curvefold.geometry.panel import HandleRegion, PanelRegion, handle_region, panel_between
@@ -154,8 +156,6 @@ class Design:
 
     def verdicts(self) -> list[dict]:
         """Feasibility checks of the second state, each {check, ok, detail}."""
-        from curvefold.geometry.intersections import state_intersections
-
         out = []
         try:
             folded = self.states[1]
@@ -170,7 +170,7 @@ class Design:
                 "detail": f"driven-crease mismatch {folded.crease_mismatch:.3g} mm",
             }
         )
-        hits = state_intersections(self, folded)
+        hits = self.intersections(folded)
         out.append(
             {
                 "check": "folded state free of self-intersection and of handle intersection",
@@ -179,3 +179,39 @@ class Design:
             }
         )
         return out
+
+    def handle_points(self, state: StretchFreeState) -> dict[str, np.ndarray]:
+        """Each handle mesh's vertices (n, 3) [mm] in `state`."""
+        return {
+            name: apply(state.handle_poses[name], self.surface.to_3d(mesh.vertices))
+            for name, mesh in self.handle_meshes.items()
+        }
+
+    def intersections(self, state: StretchFreeState) -> list[str]:
+        """Where `state` passes through itself or a handle (empty when it is free of intersections).
+
+        Pairs of elements within 1.5 mesh sizes of a shared crease are skipped: they meet at the fold.
+        """
+        panel, faces = state.panel_points, self.panel_mesh.faces
+        found = []
+        pairs = segments_hit_triangles(panel, edges_of(faces), panel, faces, same_mesh=True)
+        if len(pairs):
+            found.append(f"the panel passes through itself ({len(pairs)} edge-face crossings)")
+        near = 1.5 * self.mesh_size
+        flat = self.panel_mesh.vertices
+        for handle, points in zip(self.handles, self.handle_points(state).values(), strict=True):
+            hmesh = self.handle_meshes[handle.name]
+            crease = shapely.LineString(handle.crease.flat)
+            panel_far = shapely.distance(shapely.points(flat), crease) > near
+            handle_far = shapely.distance(shapely.points(hmesh.vertices), crease) > near
+            panel_edges = edges_of(faces)
+            panel_edges = panel_edges[panel_far[panel_edges].all(axis=1)]
+            handle_faces = hmesh.faces[handle_far[hmesh.faces].all(axis=1)]
+            hits = len(segments_hit_triangles(panel, panel_edges, points, handle_faces))
+            handle_edges = edges_of(hmesh.faces)
+            handle_edges = handle_edges[handle_far[handle_edges].all(axis=1)]
+            panel_faces = faces[panel_far[faces].all(axis=1)]
+            hits += len(segments_hit_triangles(points, handle_edges, panel, panel_faces))
+            if hits:
+                found.append(f"the panel passes through the {handle.name} ({hits} edge-face crossings)")
+        return found

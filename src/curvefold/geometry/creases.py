@@ -56,9 +56,7 @@ class Crease:
         return np.interp(u, self.u, v)
 
 
-def planar_crease(
-    surface: DevelopableSurface, plane: Plane, name: str, samples: int = 801
-) -> Crease:
+def planar_crease(surface: DevelopableSurface, plane: Plane, name: str, samples: int = 801) -> Crease:
     """The crease where `plane` cuts `surface`, found ruling by ruling.
 
     Along each ruling B + v·D the plane n·(x − p) = 0 is met at v = n·(p − B)/(n·D): exact, and robust as
@@ -80,9 +78,7 @@ def planar_crease(
             "apex); move the plane"
         )
     flat_base, flat_dir = surface.ruling_flat(u)
-    return Crease(
-        name, flat_base + v[:, None] * flat_dir, base + v[:, None] * direction, u, plane
-    )
+    return Crease(name, flat_base + v[:, None] * flat_dir, base + v[:, None] * direction, u, plane)
 
 
 def crease_from_flat_curve(

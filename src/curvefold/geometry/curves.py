@@ -198,9 +198,7 @@ class SplineCurve(PlanarCurve):
             raise ValueError("SplineCurve points must be distinct (two consecutive points coincide)")
         t = np.concatenate([[0.0], np.cumsum(chord)])
         self._xy = CubicSpline(t, pts, bc_type="not-a-knot")
-        dense_t = np.unique(
-            np.concatenate([np.linspace(a, b, samples_per_knot + 1) for a, b in pairwise(t)])
-        )
+        dense_t = np.unique(np.concatenate([np.linspace(a, b, samples_per_knot + 1) for a, b in pairwise(t)]))
         nodes, weights = np.polynomial.legendre.leggauss(8)
         mid, half = 0.5 * (dense_t[1:] + dense_t[:-1]), 0.5 * np.diff(dense_t)
         tq = mid[:, None] + half[:, None] * nodes[None, :]
