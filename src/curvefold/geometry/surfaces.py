@@ -53,16 +53,9 @@ class DevelopableSurface(ABC):
         base, direction = self.ruling(u)
         return base + v[:, None] * direction
 
+    @abstractmethod
     def normal(self, flat: np.ndarray) -> np.ndarray:
         """Unit surface normals (n, 3) at flat points (n, 2), oriented as the module docstring says."""
-        flat = np.atleast_2d(np.asarray(flat, float))
-        scale = max(1.0, float(np.abs(flat).max()))
-        h = 1e-6 * scale
-        ex, ey = np.array([h, 0.0]), np.array([0.0, h])
-        sx = self.to_3d(flat + ex) - self.to_3d(flat - ex)
-        sy = self.to_3d(flat + ey) - self.to_3d(flat - ey)
-        n = np.cross(sx, sy)
-        return n / np.linalg.norm(n, axis=1, keepdims=True)
 
     def flat_strip(self, v_low: np.ndarray | float, v_high: np.ndarray | float, n: int = 400) -> Polygon:
         """Flat region {u_min ≤ u ≤ u_max, v_low ≤ v ≤ v_high} as a polygon (n samples in u)."""
@@ -163,10 +156,18 @@ class GeneralizedCone(DevelopableSurface):
     def ruling_coordinates(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         flat = np.asarray(flat, float)
         psi = np.arctan2(flat[:, 0], flat[:, 1])
-        tol = 1e-9
+        tol = 1e-7
         if np.any(psi < self.psi_range[0] - tol) or np.any(psi > self.psi_range[1] + tol):
             raise ValueError("flat points outside the cone's development (beyond its end rulings)")
         return self._u_of_psi(np.clip(psi, *self.psi_range)), np.linalg.norm(flat, axis=1)
 
     def valid_ruling_parameter(self, v: np.ndarray) -> np.ndarray:
         return np.isfinite(v) & (v > 0)
+
+    def normal(self, flat: np.ndarray) -> np.ndarray:
+        u, _ = self.ruling_coordinates(np.atleast_2d(flat))
+        e, rho, t = self._unit_rulings(u)
+        across = t - np.sum(t * e, axis=1, keepdims=True) * e
+        # S_ψ × S_r with S_ψ along de/du and S_r = e
+        n = np.cross(across, e)
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
