@@ -19,7 +19,7 @@ import numpy as np
 import shapely
 
 from curvefold.geometry.creases import Crease
-from curvefold.geometry.intersections import edges_of, segments_hit_triangles
+from curvefold.geometry.intersections import edges_of, point_triangle_distances, segments_hit_triangles
 from curvefold.geometry.isometry import InfeasibleStateError, RuledPanel, ruled_isometric_panel
 from curvefold.geometry.meshing import FlatMesh, mesh_flat_region
 from curvefold.geometry.panel import HandleRegion, PanelRegion, handle_region, panel_between
@@ -191,6 +191,7 @@ class Design:
         """Where `state` passes through itself or a handle (empty when it is free of intersections).
 
         Pairs of elements within 1.5 mesh sizes of a shared crease are skipped: they meet at the fold.
+        Beyond that band the panel must also stay at least one sheet thickness away from each handle.
         """
         panel, faces = state.panel_points, self.panel_mesh.faces
         found = []
@@ -214,4 +215,11 @@ class Design:
             hits += len(segments_hit_triangles(points, handle_edges, panel, panel_faces))
             if hits:
                 found.append(f"the panel passes through the {handle.name} ({hits} edge-face crossings)")
+            # a sheet lying on a handle collides even without crossing it
+            gap = point_triangle_distances(panel[panel_far], points, handle_faces)
+            if len(gap) and gap.min() < self.thickness:
+                found.append(
+                    f"the panel comes within {gap.min():.3g} mm of the {handle.name}, less than the sheet "
+                    f"thickness t = {self.thickness:g} mm"
+                )
         return found

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["edges_of", "segments_hit_triangles"]
+__all__ = ["edges_of", "point_triangle_distances", "segments_hit_triangles"]
 
 
 def edges_of(faces: np.ndarray) -> np.ndarray:
@@ -58,3 +58,33 @@ def segments_hit_triangles(
     t = np.sum(e2 * q, axis=1) * inv
     hit = ok & (u > margin) & (v > margin) & (u + v < 1 - margin) & (t > margin) & (t < 1 - margin)
     return np.column_stack([seg_idx[hit], tri_idx[hit]])
+
+
+def point_triangle_distances(
+    points: np.ndarray, tri_points: np.ndarray, triangles: np.ndarray, neighbours: int = 8
+) -> np.ndarray:
+    """Distance (n,) [mm] from each point (n, 3) to the nearest of a mesh's triangles.
+
+    Exact for the `neighbours` triangles whose centroids are nearest; enough on meshes of even size.
+    """
+    if len(triangles) == 0:
+        return np.full(len(points), np.inf)
+    t0, t1, t2 = (tri_points[triangles[:, i]] for i in range(3))
+    tree = cKDTree((t0 + t1 + t2) / 3.0)
+    _, idx = tree.query(points, k=min(neighbours, len(triangles)))
+    idx = idx.reshape(len(points), -1)
+    p = np.repeat(points[:, None, :], idx.shape[1], axis=1)
+    a, b, c = t0[idx], t1[idx], t2[idx]
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    height = np.sum((p - a) * n, axis=-1)
+    foot = p - height[..., None] * n
+    inside = np.ones(height.shape, dtype=bool)
+    for e0, e1 in ((a, b), (b, c), (c, a)):
+        inside &= np.sum(np.cross(e1 - e0, foot - e0) * n, axis=-1) >= 0
+    best = np.where(inside, np.abs(height), np.inf)
+    for e0, e1 in ((a, b), (b, c), (c, a)):
+        d = e1 - e0
+        s = np.clip(np.sum((p - e0) * d, axis=-1) / np.sum(d * d, axis=-1), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(p - (e0 + s[..., None] * d), axis=-1))
+    return best.min(axis=1)
