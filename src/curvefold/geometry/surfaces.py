@@ -166,7 +166,7 @@ class GeneralizedCone(DevelopableSurface):
 
     def normal(self, flat: np.ndarray) -> np.ndarray:
         u, _ = self.ruling_coordinates(np.atleast_2d(flat))
-        e, rho, t = self._unit_rulings(u)
+        e, _, t = self._unit_rulings(u)
         across = t - np.sum(t * e, axis=1, keepdims=True) * e
         # S_ψ × S_r with S_ψ along de/du and S_r = e
         n = np.cross(across, e)
