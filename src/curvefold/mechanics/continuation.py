@@ -1,0 +1,338 @@
+"""Path following in (unknowns q, load factor λ): load control, displacement control, pseudo-arclength.
+
+One corrector for all three: Newton on the bordered system
+
+    [ H      ∂r/∂λ ] [Δq]     [ r ]
+    [ c_qᵀ   c_λ   ] [Δλ] = − [ c ]
+
+with the constraint c(q, λ) = 0 of the method:
+
+* ``"arclength"`` (Keller): ``t̂ᵀ (ŷ − ŷ_pred) = 0`` in scaled variables ``ŷ = (q / s_q, λ)``, t̂ the unit tangent at
+  the last point, ``s_q = ‖dq/dλ‖`` at the start (so a step ``ds`` first changes λ by about ``ds/√2``); it passes
+  limit points in load and in displacement (snap-through, snap-back);
+* ``"load"``: ``λ − λ_target = 0``;
+* ``"displacement"``: ``probe(q) − target = 0`` for a :class:`Probe` on a free unknown (a vertex component or a
+  rigid-body DOF).
+
+The bordered matrix is factorised by SuperLU with pivoting (it stays regular at limit points where H is
+singular); the inertia of H itself is computed at every converged point (symmetric factorisation). Step sizes
+adapt to the number of corrector iterations. Every :class:`PathPoint` keeps its full :class:`State` and unit
+tangent, so a path can be restarted from any point (``continuation(..., start=point)``) — the hook for branch
+switching, which perturbs ``start`` along a critical eigenvector instead of the tangent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .linalg import Inertia, SingularMatrixError, factorize
+from .model import Model, State
+from .newton import NewtonDidNotConverge, NewtonOptions, newton
+from .rigid_body import _Body
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass(frozen=True)
+class Probe:
+    """A scalar read at every path point: a vertex displacement component, or a rigid-body DOF.
+
+    ``Probe("w_tip", vertex=12, component="z")`` or ``Probe("psi", body=handle, dof="psi")``.
+    """
+
+    name: str
+    vertex: int | None = None
+    component: str | int = "z"
+    body: _Body | None = None
+    dof: str | int = 0
+
+    def _comp(self) -> int:
+        return _AXES[self.component] if isinstance(self.component, str) else int(self.component)
+
+    def value(self, model: Model, state: State) -> float:
+        if self.body is not None:
+            p = model.body_dofs(state, self.body)
+            return float(p[self.body._dof_index(self.dof)[0]])
+        return float(model.displacements(state)[self.vertex, self._comp()])
+
+    def gradient(self, model: Model) -> np.ndarray:
+        """∂probe/∂q (n_q,); only probes on a free unknown are supported (displacement control)."""
+        red = model.reduction
+        g = np.zeros(red.n_q)
+        if self.body is not None:
+            b = model.bodies.index(self.body)
+            col = red.body_cols[b][self.body._dof_index(self.dof)[0]]
+        else:
+            col = red.free_pos[3 * self.vertex + self._comp()]
+        if col < 0:
+            raise ValueError(f"probe {self.name!r} is not a free unknown; it cannot control the path")
+        g[col] = 1.0
+        return g
+
+
+@dataclass
+class ContinuationOptions:
+    """Path-following settings. ``ds`` is in scaled arclength (≈ √2·Δλ at the start) for ``"arclength"``, in λ
+    for ``"load"``, in mm (or rad) of the probe for ``"displacement"``."""
+
+    method: str = "arclength"
+    ds: float = 0.05
+    ds_min: float = 1e-6
+    ds_max: float = 0.5
+    max_steps: int = 200
+    lam_max: float = 1.0
+    lam_min: float = -np.inf
+    probe_max: float = np.inf  # stop when the control probe reaches it (displacement control)
+    target_iterations: int = 5
+    max_corrector_iterations: int = 12
+    rtol: float = 1e-9
+    step_tol: float = 1e-8
+    direction: float = 1.0  # initial direction of λ (arclength) or of the control
+
+
+@dataclass
+class PathPoint:
+    """An equilibrium on the path: load factor, energies [N·mm], inertia, probes, state and unit tangent."""
+
+    lam: float
+    state: State
+    stretching: float
+    bending: float
+    potential: float
+    inertia: Inertia | None
+    probes: dict[str, float]
+    tangent: np.ndarray | None  # (n_q + 1,) in scaled variables (q / q_scale, λ)
+    iterations: int = 0
+    q_scale: float = 1.0
+
+    @property
+    def stable(self) -> bool | None:
+        return None if self.inertia is None else self.inertia.negative == 0
+
+
+@dataclass
+class Path:
+    """Points of a traced path, with the arclength scale and why tracing stopped."""
+
+    points: list[PathPoint] = field(default_factory=list)
+    q_scale: float = 1.0
+    stopped: str = ""
+
+    def column(self, name: str) -> np.ndarray:
+        """Values along the path: 'lam', 'stretching', 'bending', 'potential', 'n_negative', or a probe name."""
+        if name == "n_negative":
+            return np.array([np.nan if p.inertia is None else p.inertia.negative for p in self.points])
+        if name in ("lam", "stretching", "bending", "potential"):
+            return np.array([getattr(p, name) for p in self.points])
+        return np.array([p.probes[name] for p in self.points])
+
+    @property
+    def lam(self) -> np.ndarray:
+        return self.column("lam")
+
+
+def _point(model: Model, state: State, probes, inertia, tangent, iterations, q_scale=1.0) -> PathPoint:
+    fe = model.face_energies(state)
+    values = {p.name: p.value(model, state) for p in probes}
+    return PathPoint(state.lam, state, float(fe.stretching.sum()), float(fe.bending.sum()), model.energy(state),
+                     inertia, values, tangent, iterations, q_scale)
+
+
+class _Tracer:
+    """State: the model, the options, the scale s_q, the last point and tangent."""
+
+    def __init__(self, model: Model, opts: ContinuationOptions, probes, control: Probe | None):
+        self.model, self.opts, self.probes, self.control = model, opts, list(probes), control
+        self.c_q = control.gradient(model) if control is not None else None
+        if opts.method == "displacement" and control is None:
+            raise ValueError("displacement control needs a control probe")
+        if opts.method not in ("arclength", "load", "displacement"):
+            raise ValueError(f"unknown continuation method {opts.method!r}")
+        self.s_q = 1.0
+
+    def tangent(self, state: State, ev, prev: np.ndarray | None) -> np.ndarray:
+        """Unit tangent (scaled) at an equilibrium: H τ = −∂r/∂λ; direction kept from ``prev``."""
+        fac = factorize(ev.hessian)
+        tau = -fac.solve(ev.dr_dlam)
+        t = np.concatenate([tau / self.s_q, [1.0]])
+        t /= np.linalg.norm(t)
+        if prev is not None and t @ prev < 0.0:
+            t = -t
+        return t
+
+    def bordered_tangent(self, ev, prev: np.ndarray) -> np.ndarray:
+        """Tangent from the bordered system (regular at limit points): [H r_λ; t_prevᵀ] t = [0; 1]."""
+        n = len(ev.residual)
+        K = self._bordered(ev, prev[:n] / self.s_q, prev[n])
+        rhs = np.zeros(n + 1)
+        rhs[-1] = 1.0
+        sol = spla.splu(K).solve(rhs)
+        t = np.concatenate([sol[:n] * self.s_q, sol[n:]])
+        t /= np.linalg.norm(t)
+        return t if t @ prev > 0 else -t
+
+    def _bordered(self, ev, c_q, c_lam) -> sp.csc_matrix:
+        return sp.bmat([[ev.hessian, ev.dr_dlam[:, None]], [c_q[None, :], np.array([[c_lam]])]], format="csc")
+
+    def correct(self, state: State, constraint, c_q, c_lam):
+        """Bordered Newton from ``state``; returns (state, evaluation, iterations) or None."""
+        opts = self.opts
+        st = state.copy()
+        last = np.inf
+        for it in range(opts.max_corrector_iterations + 1):
+            ev = self.model.evaluate(st, hessian=True, dr_dlam=True)
+            r = ev.residual
+            c = constraint(st)
+            if not (np.all(np.isfinite(r)) and np.isfinite(c)):
+                return None
+            f_ref = max(abs(st.lam) * float(np.linalg.norm(ev.dr_dlam)), ev.force_scale)
+            small_step = last <= opts.step_tol * (1 + np.linalg.norm(st.q))
+            if np.linalg.norm(r) <= opts.rtol * f_ref and small_step:
+                return st, ev, it
+            if it == opts.max_corrector_iterations:
+                return None
+            K = self._bordered(ev, c_q, c_lam)
+            try:
+                sol = spla.splu(K).solve(-np.concatenate([r, [c]]))
+            except RuntimeError:
+                return None
+            st = State(st.q + sol[:-1], st.lam + sol[-1], st.refs)
+            last = float(np.linalg.norm(sol[:-1]))
+        return None
+
+    def run(self, state: State, tangent: np.ndarray | None, path: Path) -> Path:
+        model, opts = self.model, self.opts
+        if tangent is None:
+            ev = model.evaluate(state, hessian=True, dr_dlam=True)
+            tau = -factorize(ev.hessian).solve(ev.dr_dlam)
+            self.s_q = max(float(np.linalg.norm(tau)), 1e-12)
+            tangent = opts.direction * self.tangent(state, ev, None)
+        else:
+            self.s_q = path.q_scale
+        path.q_scale = self.s_q
+        path.points[0].tangent, path.points[0].q_scale = tangent, self.s_q
+        ds = opts.ds * (np.sqrt(2.0) if opts.method == "arclength" else 1.0)
+        current, t = state, tangent
+        for _ in range(opts.max_steps):
+            n = len(current.q)
+            if opts.method == "arclength":
+                pred = State(current.q + ds * t[:n] * self.s_q, current.lam + ds * t[n], current.refs)
+                c_q, c_lam = t[:n] / self.s_q, t[n]
+                q_p, lam_p = pred.q.copy(), pred.lam
+
+                def constraint(s, q_p=q_p, lam_p=lam_p, c_q=c_q, c_lam=c_lam):
+                    return float(c_q @ (s.q - q_p) + c_lam * (s.lam - lam_p))
+            elif opts.method == "load":
+                step = opts.direction * ds
+                lam_t = min(current.lam + step, opts.lam_max) if step > 0 else max(current.lam + step, opts.lam_min)
+                dlam = lam_t - current.lam
+                pred = State(current.q + dlam * t[:n] * self.s_q / t[n], lam_t, current.refs)
+                c_q, c_lam = np.zeros(n), 1.0
+
+                def constraint(s, lam_t=lam_t):
+                    return s.lam - lam_t
+            else:
+                target = self.control.value(model, current) + opts.direction * ds
+                if opts.direction > 0:
+                    target = min(target, opts.probe_max)
+                dq_dc = t[:n] * self.s_q / (self.c_q @ (t[:n] * self.s_q) or 1.0)
+                dc = target - self.control.value(model, current)
+                pred = State(current.q + dc * dq_dc, current.lam + dc * t[n] / (self.c_q @ (t[:n] * self.s_q)
+                                                                                    or 1.0), current.refs)
+                c_q, c_lam = self.c_q, 0.0
+
+                def constraint(s, target=target):
+                    return self.control.value(model, s) - target
+            out = self.correct(pred, constraint, c_q, c_lam)
+            if out is None:
+                ds *= 0.5
+                if ds < opts.ds_min:
+                    path.stopped = "step size below ds_min (corrector failed)"
+                    return path
+                continue
+            new, ev_new, its = out
+            new = model.commit(new)
+            try:
+                inertia = factorize(ev_new.hessian).inertia
+                t_new = self.tangent(new, ev_new, t)
+            except SingularMatrixError:
+                inertia = None
+                t_new = self.bordered_tangent(ev_new, t)
+            path.points.append(_point(model, new, self.probes, inertia, t_new, its, self.s_q))
+            current, t = new, t_new
+            ds = float(np.clip(ds * np.clip(opts.target_iterations / max(its, 1), 0.5, 2.0), opts.ds_min,
+                               opts.ds_max))
+            if current.lam >= opts.lam_max - 1e-12 or current.lam <= opts.lam_min + 1e-12:
+                path.stopped = "load factor limit reached"
+                return path
+            if self.control is not None and self.control.value(model, current) >= opts.probe_max - 1e-12:
+                path.stopped = "control probe limit reached"
+                return path
+        path.stopped = "max_steps reached"
+        return path
+
+
+def continuation(model: Model, options: ContinuationOptions | None = None, probes=(), control: Probe | None = None,
+                 start: PathPoint | State | None = None) -> Path:
+    """Trace an equilibrium path from ``start`` (a state, a path point to restart from, or the rest state).
+
+    The starting state must be an equilibrium (it is corrected by Newton at its λ first). Returns a :class:`Path`
+    whose first point is the start.
+    """
+    opts = options or ContinuationOptions()
+    tangent, q_scale = None, 1.0
+    if isinstance(start, PathPoint):
+        state, tangent, q_scale = start.state.copy(), start.tangent, start.q_scale
+    else:
+        state = model.initial_state() if start is None else start.copy()
+    res = newton(model, state, NewtonOptions(merit="residual"))
+    if not res.converged:
+        raise NewtonDidNotConverge(res.reason, res.history, res.state, "the starting point is not an equilibrium")
+    state = model.commit(res.state)
+    tracer = _Tracer(model, opts, probes, control)
+    path = Path(q_scale=q_scale)
+    inertia = res.factorization.inertia if res.factorization is not None else None
+    path.points.append(_point(model, state, tracer.probes, inertia, tangent, res.iterations, q_scale))
+    return tracer.run(state, tangent, path)
+
+
+def load_control(model: Model, lams, probes=(), state: State | None = None, max_bisections: int = 8) -> Path:
+    """Equilibria at the given load factors, in order, by Newton with a tangent predictor; an increment that
+    fails is bisected (up to ``max_bisections`` times). Every value in ``lams`` is hit exactly."""
+    st = model.initial_state() if state is None else state.copy()
+    path = Path()
+    res = newton(model, st)
+    if not res.converged:
+        raise NewtonDidNotConverge(res.reason, res.history, res.state, "at the starting load factor")
+    st = model.commit(res.state)
+    path.points.append(_point(model, st, probes, res.factorization.inertia if res.factorization else None, None,
+                              res.iterations))
+    for lam_target in lams:
+        lam_target = float(lam_target)
+        if lam_target == st.lam:
+            continue
+        depth, todo = 0, [lam_target]
+        while todo:
+            lam = todo[-1]
+            ev = model.evaluate(st, hessian=True, dr_dlam=True)
+            try:
+                dq = -factorize(ev.hessian).solve(ev.dr_dlam) * (lam - st.lam)
+            except SingularMatrixError:
+                dq = np.zeros_like(st.q)
+            res = newton(model, State(st.q + dq, lam, st.refs))
+            if not res.converged:
+                depth += 1
+                if depth > max_bisections:
+                    raise NewtonDidNotConverge(res.reason, res.history, res.state, f"at load factor {lam:g}")
+                todo.append(0.5 * (st.lam + lam))
+                continue
+            st = model.commit(res.state)
+            todo.pop()
+        inertia = res.factorization.inertia if res.factorization is not None else None
+        path.points.append(_point(model, st, probes, inertia, None, res.iterations))
+    path.stopped = "all load factors reached"
+    return path

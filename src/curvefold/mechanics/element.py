@@ -1,0 +1,146 @@
+"""Per-face shell element: energy of one face's stencil, and its vmapped, jitted derivatives.
+
+Element unknowns ``u`` (21,): the positions of the stencil's six points (corners x0..x2, then the points p0..p2
+across edges 0..2), flattened, then the three edge director angles. Per-face parameters ``P`` (19,): orientation
+signs (3), edge kinds (3), ā (4), ā⁻¹ (4), b̄ (4), rest area (1).
+
+The kernels are traced once per director variant: faces are evaluated in chunks of one fixed size, the last chunk
+padded with zero-area faces (which contribute exactly nothing), so a new mesh does not trigger a new compilation.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import _jax  # noqa: F401  (float64)
+from .energy_bending import bending_energy
+from .energy_stretching import stretching_energy
+from .forms import edge_director_term, first_form, second_form, second_form_from_terms
+
+N_ELEMENT_DOFS = 21
+N_PARAMS = 19
+CHUNK_SIZES = (256, 2048)
+
+
+def face_energies(u, P, thickness, lam, mu, director="sin"):
+    """(stretching, bending) energy [N·mm] of one face stencil."""
+    x = u[:18].reshape(6, 3)
+    theta = u[18:]
+    sign, kind, abar, abar_inv, bbar, area = _split_params(P)
+    a = first_form(x[0], x[1], x[2])
+    b = second_form(x, theta, sign, kind, director)
+    return (
+        stretching_energy(a, abar, abar_inv, area, thickness, lam, mu),
+        bending_energy(b, bbar, abar_inv, area, thickness, lam, mu),
+    )
+
+
+# local positions (in the 21 element unknowns) of the 13 inputs of edge i's director term
+_EDGE_LOCAL = np.array(
+    [[*range(3 * i, 3 * i + 3), *range(3 * ((i + 1) % 3), 3 * ((i + 1) % 3) + 3),
+      *range(3 * ((i + 2) % 3), 3 * ((i + 2) % 3) + 3), *range(3 * (3 + i), 3 * (3 + i) + 3), 18 + i]
+     for i in range(3)]
+)
+# (3, 13, 21) selection matrices S_i: element unknowns -> inputs of edge i
+_SELECT = np.zeros((3, 13, N_ELEMENT_DOFS))
+for _i in range(3):
+    _SELECT[_i, np.arange(13), _EDGE_LOCAL[_i]] = 1.0
+
+
+def _split_params(P):
+    return (P[0:3], P[3:6], P[6:10].reshape(2, 2), P[10:14].reshape(2, 2), P[14:18].reshape(2, 2), P[18])
+
+
+def face_grad_hess(u, P, thickness, lam, mu, director="sin"):
+    """Gradient (21,) and Hessian (21, 21) of the face energy, exploiting its structure.
+
+    ``W_S`` depends on the 9 corner coordinates only; ``W_B = Q(h_0 s_0, h_1 s_1, h_2 s_2)`` with Q quadratic, so
+    ``∇²W_B = Σ_ij Q_ij ∇(h s)_i ∇(h s)_jᵀ + Σ_i Q_i ∇²(h s)_i`` with the 13-input edge terms differentiated by
+    JAX. This is the exact Hessian (no Gauss–Newton truncation), about twice as fast as ``jax.hessian`` of the
+    whole face, and faster to compile.
+    """
+    sign, kind, abar, abar_inv, bbar, area = _split_params(P)
+
+    def w_s(x9):
+        x = x9.reshape(3, 3)
+        return stretching_energy(first_form(x[0], x[1], x[2]), abar, abar_inv, area, thickness, lam, mu)
+
+    def w_b(hs):
+        return bending_energy(second_form_from_terms(hs), bbar, abar_inv, area, thickness, lam, mu)
+
+    def term(v, s, k):
+        return edge_director_term(v, s, k, director)
+
+    v = u[_EDGE_LOCAL]  # (3, 13)
+    hs = jax.vmap(term)(v, sign, kind)
+    g_e = jax.vmap(jax.grad(term))(v, sign, kind)  # (3, 13)
+    h_e = jax.vmap(jax.hessian(term))(v, sign, kind)  # (3, 13, 13)
+    gq, hq = jax.grad(w_b)(hs), jax.hessian(w_b)(hs)
+    S = jnp.asarray(_SELECT)
+    G = jnp.einsum("ia,iab->ib", g_e, S)  # (3, 21) edge-term gradients in element unknowns
+    grad = gq @ G
+    hess = G.T @ hq @ G + jnp.einsum("i,iab,iac,icd->bd", gq, S, h_e, S)
+    grad = grad.at[:9].add(jax.grad(w_s)(u[:9]))
+    hess = hess.at[:9, :9].add(jax.hessian(w_s)(u[:9]))
+    return grad, hess
+
+
+@cache
+def kernels(director: str = "sin"):
+    """Jitted, face-vmapped kernels for one director variant: energies, gradient, gradient + Hessian."""
+
+    def total(u, P, t, lam, mu):
+        es, eb = face_energies(u, P, t, lam, mu, director)
+        return es + eb
+
+    def both(u, P, t, lam, mu):
+        return face_energies(u, P, t, lam, mu, director)
+
+    def grad_hess(u, P, t, lam, mu):
+        return face_grad_hess(u, P, t, lam, mu, director)
+
+    axes = (0, 0, None, None, None)
+    return {
+        "energies": jax.jit(jax.vmap(both, in_axes=axes)),
+        "grad": jax.jit(jax.vmap(jax.grad(total), in_axes=axes)),
+        "grad_hess": jax.jit(jax.vmap(grad_hess, in_axes=axes)),
+        "second_forms": jax.jit(jax.vmap(lambda u, P: second_form(u[:18].reshape(6, 3), u[18:], P[0:3], P[3:6],
+                                                                 director))),
+        "hessian_ad": jax.jit(jax.vmap(jax.hessian(total), in_axes=axes)),  # reference, for tests
+    }
+
+
+def _chunks(m: int):
+    """Yield (start, stop, padded size) covering m faces with the fixed chunk sizes."""
+    big = CHUNK_SIZES[-1]
+    start = 0
+    while start < m:
+        rest = m - start
+        size = next((c for c in CHUNK_SIZES if c >= rest), big)
+        stop = min(start + size, m)
+        yield start, stop, size
+        start = stop
+
+
+def evaluate(kind: str, u: np.ndarray, P: np.ndarray, t: float, lam: float, mu: float, director: str = "sin"):
+    """Evaluate kernel ``kind`` ('energies', 'grad' or 'grad_hess') on all faces; returns numpy arrays."""
+    fn = kernels(director)[kind]
+    m = len(u)
+    outs = []
+    for start, stop, size in _chunks(m):
+        uc, Pc = u[start:stop], P[start:stop]
+        pad = size - (stop - start)
+        if pad:
+            uc = np.concatenate([uc, np.repeat(uc[:1], pad, axis=0)])
+            Pz = np.repeat(Pc[:1], pad, axis=0)
+            Pz[:, 18] = 0.0  # zero rest area: padded faces carry no energy
+            Pc = np.concatenate([Pc, Pz])
+        res = fn(uc, Pc, t, lam, mu)
+        outs.append(tuple(np.asarray(r)[: stop - start] for r in res) if isinstance(res, tuple) else
+                    (np.asarray(res)[: stop - start],))
+    out = tuple(np.concatenate([o[k] for o in outs]) for k in range(len(outs[0])))
+    return out if len(out) > 1 else out[0]

@@ -1,0 +1,627 @@
+"""A shell with supports, loads and rigid bodies, reduced to its unknowns.
+
+Full state ``z = [x (n_points, 3).ravel(), θ (ne,)]``: mesh vertices, then ghost points (one per clamped edge, a
+point above the edge midpoint whose direction from the edge is the clamped director), then the edge director
+angles. The reduced unknowns are
+
+    q = [free components of z − z_rest (n_free) | free DOFs of each rigid body]
+
+and ``z(q, λ)``: free components from q, fixed ones at rest + λ·(prescribed displacement), attached points through
+their body's map (exact chain rule, including the ``gᵀ ∂²x/∂p²`` term). No Lagrange multipliers: the reduced
+Hessian's inertia is the stability verdict.
+
+Total potential ``Π(q, λ) = U_S + U_B − λ W(q)`` with W the work of all loads (each load is a term ∝ λ).
+
+What "clamped" means here: the edge's vertices do not move (or move with the body) *and* the edge's director is
+prescribed: it points from the edge towards its ghost point, which is fixed (or carried by the body). The face next
+to the edge then pays bending energy when it rotates about the edge, as a Kirchhoff plate at a built-in edge does.
+Only boundary edges can be clamped. An unclamped boundary edge is a free hinge.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import ArrayLike, NDArray
+
+from . import element
+from .loads import area_load_forces, edge_load_forces, pressure_kernels, rest_normals
+from .rigid_body import FREE, PRESCRIBED, PlanarRigidBody, _Body
+from .shell import FaceEnergies, Shell
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass
+class State:
+    """A point in (unknowns, load factor): reduced unknowns ``q``, load factor ``lam``, rigid-body references."""
+
+    q: NDArray[np.float64]
+    lam: float = 0.0
+    refs: tuple = field(default_factory=tuple)
+
+    def copy(self) -> State:
+        return State(self.q.copy(), float(self.lam), tuple(self.refs))
+
+
+@dataclass
+class Evaluation:
+    """Reduced quantities at one state. ``hessian`` and ``dr_dlam`` are None unless asked for."""
+
+    energy: float
+    residual: NDArray[np.float64]
+    force_scale: float
+    hessian: sp.csr_matrix | None = None
+    dr_dlam: NDArray[np.float64] | None = None
+
+
+def _components(components: str | ArrayLike) -> list[int]:
+    if isinstance(components, str):
+        return [_AXES[c] for c in components]
+    return [int(c) for c in components]
+
+
+class Model:
+    """Supports, loads and rigid bodies on a :class:`Shell`.
+
+    All set-up methods return ``self`` (they can be chained) and check their input; vertex indices refer to the
+    shell's mesh.
+    """
+
+    def __init__(self, shell: Shell) -> None:
+        self.shell = shell
+        n = shell.n_vertices
+        self._fixed = np.zeros((n, 3), dtype=bool)
+        self._rate = np.zeros((n, 3))  # prescribed displacement per unit λ on fixed components
+        self._clamped_edges: list[int] = []
+        self._force = np.zeros((n, 3))  # dead nodal forces per unit λ
+        self._pressure = 0.0  # follower pressure per unit λ
+        self.bodies: list[_Body] = []
+        self._body_vertices: list[np.ndarray] = []
+        self._body_clamped: list[np.ndarray] = []
+        self._built: _Reduction | None = None
+
+    # ------------------------------------------------------------------ input checks
+    def _vertices(self, vertices: ArrayLike, what: str) -> NDArray[np.int64]:
+        v = np.atleast_1d(np.asarray(vertices))
+        if v.dtype == bool:
+            if len(v) != self.shell.n_vertices:
+                raise ValueError(f"{what}: boolean mask has {len(v)} entries, mesh has {self.shell.n_vertices}")
+            v = np.flatnonzero(v)
+        if not np.issubdtype(v.dtype, np.integer):
+            raise ValueError(f"{what}: vertex indices must be integers")
+        bad = v[(v < 0) | (v >= self.shell.n_vertices)]
+        if len(bad):
+            raise ValueError(
+                f"{what}: vertices {bad[:5].tolist()} do not exist (the mesh has {self.shell.n_vertices})"
+            )
+        return v.astype(np.int64)
+
+    def _edges(self, edges: ArrayLike | None, vertices: ArrayLike | None, what: str) -> NDArray[np.int64]:
+        top = self.shell.topology
+        if edges is not None:
+            pairs = np.atleast_2d(np.asarray(edges))
+            self._vertices(pairs.ravel(), what)
+            return top.find_edges(pairs)
+        return top.edges_within(self._vertices(vertices, what))
+
+    def _changed(self) -> None:
+        self._built = None
+
+    # ------------------------------------------------------------------ supports
+    def fix(self, vertices: ArrayLike, components: str | ArrayLike = "xyz") -> Model:
+        """Fix position components (``"xyz"``, ``"z"``, or indices) of vertices at their rest values."""
+        v = self._vertices(vertices, "fix")
+        for c in _components(components):
+            self._fixed[v, c] = True
+        self._changed()
+        return self
+
+    def prescribe_displacement(self, vertices: ArrayLike, displacement: ArrayLike,
+                               components: str | ArrayLike = "xyz") -> Model:
+        """Prescribe x = X + λ·d on the given components; d (3,) for all vertices or (k, 3) per vertex [mm]."""
+        v = self._vertices(vertices, "prescribe_displacement")
+        d = np.broadcast_to(np.asarray(displacement, float), (len(v), 3))
+        for c in _components(components):
+            self._fixed[v, c] = True
+            self._rate[v, c] = d[:, c]
+        self._changed()
+        return self
+
+    def clamp(self, vertices: ArrayLike | None = None, edges: ArrayLike | None = None) -> Model:
+        """Clamp boundary edges: fix their vertices and their directors (see module docstring).
+
+        Give ``edges`` as vertex pairs (k, 2), or ``vertices``: every boundary edge between two of them is clamped.
+        """
+        e = self._clamp_edges(edges, vertices, "clamp")
+        self._fixed[np.unique(self.shell.topology.edges[e])] = True
+        self._clamped_edges.extend(e.tolist())
+        self._changed()
+        return self
+
+    def _clamp_edges(self, edges, vertices, what) -> NDArray[np.int64]:
+        top = self.shell.topology
+        e = self._edges(edges, vertices, what)
+        interior = e[top.edge_faces[e, 1] >= 0]
+        if len(interior):
+            raise ValueError(f"{what}: edges {top.edges[interior][:5].tolist()} are interior; only boundary edges "
+                             "can be clamped")
+        if len(e) == 0:
+            raise ValueError(f"{what}: no boundary edge found to clamp")
+        return e
+
+    # ------------------------------------------------------------------ loads (all ∝ λ)
+    def add_nodal_force(self, vertices: ArrayLike, force: ArrayLike) -> Model:
+        """Dead force [N], (3,) on each vertex or (k, 3) per vertex."""
+        v = self._vertices(vertices, "add_nodal_force")
+        np.add.at(self._force, v, np.broadcast_to(np.asarray(force, float), (len(v), 3)))
+        self._changed()
+        return self
+
+    def add_edge_load(self, load: ArrayLike, vertices: ArrayLike | None = None,
+                      edges: ArrayLike | None = None) -> Model:
+        """Dead line load [N/mm] (3,) per unit rest length on edges (pairs) or the boundary edges within vertices."""
+        e = self._edges(edges, vertices, "add_edge_load")
+        if len(e) == 0:
+            raise ValueError("add_edge_load: no edge found")
+        self._force += edge_load_forces(self.shell.rest_positions, self.shell.topology.edges[e],
+                                        np.asarray(load, float).reshape(3))
+        self._changed()
+        return self
+
+    def add_surface_load(self, load: ArrayLike) -> Model:
+        """Dead load per rest area [N/mm²], a fixed vector (3,) (e.g. self weight) on every face."""
+        self._force += area_load_forces(self.shell.rest_positions, self.shell.faces, np.asarray(load, float))
+        self._changed()
+        return self
+
+    def add_pressure(self, pressure: float, follower: bool = True) -> Model:
+        """Pressure [MPa] along the face normals: follower (current normals) or dead (rest normals)."""
+        X, F = self.shell.rest_positions, self.shell.faces
+        if follower:
+            self._pressure += float(pressure)
+        else:
+            self._force += area_load_forces(X, F, pressure * rest_normals(X, F))
+        self._changed()
+        return self
+
+    # ------------------------------------------------------------------ rigid bodies
+    def attach(self, body: _Body, vertices: ArrayLike, clamp: bool = False) -> _Body:
+        """Attach vertices to a rigid body: pinned (positions follow the body) or clamped (also the directors of
+        the boundary edges between them). Returns the body, for its loads and DOF settings."""
+        v = np.unique(self._vertices(vertices, "attach"))
+        if len(v) == 0:
+            raise ValueError("attach: no vertices given")
+        for other, ov in zip(self.bodies, self._body_vertices, strict=True):
+            both = np.intersect1d(v, ov)
+            if len(both):
+                raise ValueError(f"attach: vertices {both[:5].tolist()} are already attached to {other.name}")
+        self.bodies.append(body)
+        self._body_vertices.append(v)
+        self._body_clamped.append(self._clamp_edges(None, v, "attach") if clamp else np.zeros(0, np.int64))
+        self._changed()
+        return body
+
+    # ------------------------------------------------------------------ reduction
+    @property
+    def reduction(self) -> _Reduction:
+        if self._built is None:
+            self._built = _Reduction(self)
+        return self._built
+
+    @property
+    def n_unknowns(self) -> int:
+        return self.reduction.n_q
+
+    def initial_state(self) -> State:
+        """The rest state at λ = 0."""
+        r = self.reduction
+        return State(np.zeros(r.n_q), 0.0, tuple(b.initial_ref() for b in self.bodies))
+
+    def evaluate(self, state: State, hessian: bool = True, dr_dlam: bool = False) -> Evaluation:
+        """Energy, residual ∂Π/∂q, force scale; optionally the sparse Hessian ∂²Π/∂q² and ∂r/∂λ."""
+        return self.reduction.evaluate(state, hessian, dr_dlam)
+
+    def energy(self, state: State) -> float:
+        """Total potential Π at the state [N·mm]."""
+        return self.reduction.potential(state)
+
+    def commit(self, state: State) -> State:
+        """Move incremental rigid-body rotations into the bodies' references (after a converged step)."""
+        return self.reduction.commit(state)
+
+    # ------------------------------------------------------------------ read-back
+    def positions(self, state: State) -> NDArray[np.float64]:
+        """(n, 3) vertex positions [mm]."""
+        return self.reduction.positions(state)[: self.shell.n_vertices]
+
+    def displacements(self, state: State) -> NDArray[np.float64]:
+        """(n, 3) vertex displacements x − X [mm]."""
+        return self.positions(state) - self.shell.rest_positions
+
+    def edge_angles(self, state: State) -> NDArray[np.float64]:
+        """(ne,) edge director angles [rad]."""
+        return self.reduction.full(state)[-self.shell.n_edges:]
+
+    def body_dofs(self, state: State, body: _Body) -> NDArray[np.float64]:
+        """All DOFs of a body (free, fixed and prescribed) at the state; planar: (u1, u2, ψ)."""
+        return self.reduction.body_p(state, self.bodies.index(body))
+
+    def face_energies(self, state: State) -> FaceEnergies:
+        """Per-face stretching and bending energies (and densities) at the state."""
+        r = self.reduction
+        z = r.full(state)
+        u = z[r.E]
+        es, eb = element.evaluate("energies", u, r.params, *self.shell._consts(), self.shell.director)
+        return FaceEnergies(es, eb, self.shell.rest_area)
+
+    def rigid_body_modes(self, state: State | None = None) -> tuple[int, list[str]]:
+        """Rigid motions of the whole shell that the supports allow: (count, names of the pure ones)."""
+        return self.reduction.rigid_body_modes(state or self.initial_state())
+
+
+class _Reduction:
+    """Index maps from element DOFs to the reduced unknowns, computed once per model set-up."""
+
+    def __init__(self, model: Model) -> None:
+        shell = model.shell
+        self.model, self.shell = model, shell
+        top = shell.topology
+        n, ne = shell.n_vertices, shell.n_edges
+        X = shell.rest_positions
+
+        # ghost points of clamped edges: fixed ones first, then one block per clamping body
+        clamp_groups = [(None, np.asarray(model._clamped_edges, np.int64))]
+        clamp_groups += [(b, e) for b, e in enumerate(model._body_clamped)]
+        all_clamped = np.concatenate([g[1] for g in clamp_groups])
+        if len(np.unique(all_clamped)) != len(all_clamped):
+            raise ValueError("an edge is clamped twice (by a support and a body, or by two bodies)")
+        n_ghost = len(all_clamped)
+        ghost_ids = n + np.arange(n_ghost)
+        ghost_X = np.zeros((n_ghost, 3))
+        if n_ghost:
+            f = top.edge_faces[all_clamped, 0]
+            nrm = rest_normals(X, top.faces[f])
+            ends = X[top.edges[all_clamped]]
+            length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+            ghost_X = ends.mean(axis=1) + length[:, None] * nrm
+        self.n_points = n + n_ghost
+        self.X_all = np.vstack([X, ghost_X])
+        self.z_rest = np.concatenate([self.X_all.ravel(), np.zeros(ne)])
+        N = self.N = 3 * self.n_points + ne
+        stencil = shell.with_stencil_kinds(all_clamped, ghost_ids) if n_ghost else shell.stencil
+        self.params = shell.params(stencil)
+        self.E = stencil.element_dofs(self.n_points)
+
+        # kinds of full DOFs
+        fixed = np.zeros(N, dtype=bool)
+        fixed[: 3 * n] = model._fixed.ravel()
+        rate = np.zeros(N)
+        rate[: 3 * n] = model._rate.ravel()
+        fixed[3 * self.n_points + all_clamped] = True  # clamped directors are given by the ghost points
+        attached_to = np.full(self.n_points, -1)
+        ghost_of_group = np.split(ghost_ids, np.cumsum([len(g[1]) for g in clamp_groups])[:-1])
+        fixed_ghosts = ghost_of_group[0]
+        fixed[(3 * fixed_ghosts[:, None] + np.arange(3)).ravel()] = True
+        for b, verts in enumerate(model._body_vertices):
+            clash = verts[np.any(model._fixed[verts], axis=1)]
+            if len(clash):
+                raise ValueError(f"vertices {clash[:5].tolist()} are both fixed and attached to "
+                                 f"{model.bodies[b].name}")
+            attached_to[verts] = b
+            attached_to[ghost_of_group[1 + b]] = b
+        att_dof = np.repeat(attached_to, 3)
+        is_att = np.zeros(N, dtype=bool)
+        is_att[: 3 * self.n_points] = att_dof >= 0
+        self.fixed, self.rate = fixed, rate
+        self.free_idx = np.flatnonzero(~fixed & ~is_att)
+        n_free = len(self.free_idx)
+
+        # rigid bodies: columns of their free DOFs; their points (attached vertices + ghosts + load points)
+        self.bodies = model.bodies
+        self.body_cols, self.body_points, self.body_att = [], [], []
+        col = n_free
+        for b, body in enumerate(self.bodies):
+            nf = int(np.sum(body.status == FREE))
+            cols = np.full(body.n_dofs, -1)
+            cols[body.status == FREE] = col + np.arange(nf)
+            col += nf
+            self.body_cols.append(cols)
+            pts = np.flatnonzero(attached_to == b)
+            self.body_att.append(pts)
+            self.body_points.append(self.X_all[pts])
+        self.n_q = col
+        # coefficient table of attached DOFs: row a ↔ full DOF att_full[a], 6 columns (body DOFs, padded)
+        att_full = []
+        att_body = []
+        for b, pts in enumerate(self.body_att):
+            att_full.append((3 * pts[:, None] + np.arange(3)).ravel())
+            att_body.append(np.full(3 * len(pts), b))
+        self.att_full = np.concatenate(att_full) if att_full else np.zeros(0, np.int64)
+        self.att_body = np.concatenate(att_body) if att_body else np.zeros(0, np.int64)
+        self.att_row = np.full(N, -1)
+        self.att_row[self.att_full] = np.arange(len(self.att_full))
+        self.free_pos = np.full(N, -1)
+        self.free_pos[self.free_idx] = np.arange(n_free)
+
+        self._build_pattern()
+        self._force_full = np.zeros(N)
+        self._force_full[: 3 * n] = model._force.ravel()
+
+    # ------------------------------------------------------------------ sparsity pattern
+    def _expansion(self):
+        """Per full DOF: up to 6 (reduced column, coefficient source) pairs; source 0 means coefficient 1."""
+        N = self.N
+        cols = np.full((N, 6), -1)
+        src = np.full((N, 6), -1)
+        cols[self.free_idx, 0] = np.arange(len(self.free_idx))
+        src[self.free_idx, 0] = 0
+        for a, (d, b) in enumerate(zip(self.att_full, self.att_body, strict=True)):
+            bc = self.body_cols[b]
+            for j in range(len(bc)):
+                if bc[j] >= 0:
+                    cols[d, j] = bc[j]
+                    src[d, j] = 1 + 6 * a + j
+        return cols, src
+
+    def _build_pattern(self) -> None:
+        E = self.E
+        m = len(E)
+        nq = self.n_q
+        fp = self.free_pos[E]  # (m, 21)
+        both = (fp[:, :, None] >= 0) & (fp[:, None, :] >= 0)
+        ff_src = np.flatnonzero(both.ravel())
+        rows = np.broadcast_to(fp[:, :, None], (m, 21, 21)).ravel()[ff_src]
+        cols_ = np.broadcast_to(fp[:, None, :], (m, 21, 21)).ravel()[ff_src]
+        keys = [rows.astype(np.int64) * nq + cols_]
+
+        # entries touching attached DOFs
+        exp_col, exp_src = self._expansion()
+        touch = np.flatnonzero(np.any(self.att_row[E] >= 0, axis=1))
+        at_src, at_rs, at_cs = [], [], []
+        if len(touch):
+            Et = E[touch]
+            ec, es = exp_col[Et], exp_src[Et]  # (k, 21, 6)
+            k = len(touch)
+            base = (touch[:, None, None] * 441 + np.arange(21)[None, :, None] * 21 + np.arange(21)[None, None, :])
+            rc = ec[:, :, None, :, None]
+            cc = ec[:, None, :, None, :]
+            valid = (rc >= 0) & (cc >= 0)
+            is_ff = (es[:, :, None, :, None] == 0) & (es[:, None, :, None, :] == 0)  # already counted above
+            valid &= ~is_ff
+            shape = (k, 21, 21, 6, 6)
+            sel = np.nonzero(np.broadcast_to(valid, shape))
+            at_src = base[sel[0], sel[1], sel[2]]
+            at_rs = es[sel[0], sel[1], sel[3]]
+            at_cs = es[sel[0], sel[2], sel[4]]
+            r_ = ec[sel[0], sel[1], sel[3]]
+            c_ = ec[sel[0], sel[2], sel[4]]
+            keys.append(r_.astype(np.int64) * nq + c_)
+        # body-body blocks (chain-rule second derivatives, body loads)
+        for bc in self.body_cols:
+            c = bc[bc >= 0]
+            keys.append((c[:, None] * nq + c[None, :]).ravel().astype(np.int64))
+        allkeys = np.concatenate(keys)
+        uniq, inv = np.unique(allkeys, return_inverse=True)
+        self.pattern_rows = (uniq // nq).astype(np.int32)
+        self.pattern_cols = (uniq % nq).astype(np.int32)
+        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.pattern_rows, minlength=nq))])
+        self.nnz = len(uniq)
+        o = 0
+        self.ff_src, self.ff_pos = ff_src, inv[o:o + len(ff_src)]
+        o += len(ff_src)
+        if len(touch):
+            n_at = len(at_src)
+            self.at_src, self.at_rs, self.at_cs = at_src, at_rs, at_cs
+            self.at_pos = inv[o:o + n_at]
+            o += n_at
+        else:
+            self.at_src = self.at_rs = self.at_cs = self.at_pos = np.zeros(0, np.int64)
+        self.bb_pos = []
+        for bc in self.body_cols:
+            c = bc[bc >= 0]
+            self.bb_pos.append(inv[o:o + len(c) ** 2])
+            o += len(c) ** 2
+
+    # ------------------------------------------------------------------ maps
+    def body_p(self, state: State, b: int) -> NDArray[np.float64]:
+        body = self.bodies[b]
+        p = np.zeros(body.n_dofs)
+        cols = self.body_cols[b]
+        p[cols >= 0] = state.q[cols[cols >= 0]]
+        pres = body.status == PRESCRIBED
+        p[pres] = state.lam * body.rate[pres]
+        return p
+
+    def full(self, state: State) -> NDArray[np.float64]:
+        """Full state vector z (N,) at the state."""
+        z = self.z_rest + state.lam * self.rate
+        z[self.free_idx] += state.q[: len(self.free_idx)]
+        for b, body in enumerate(self.bodies):
+            pts = self.body_att[b]
+            x = body.positions(self.body_p(state, b), self.body_points[b], state.refs[b])
+            z[(3 * pts[:, None] + np.arange(3)).ravel()] = x.ravel()
+        return z
+
+    def positions(self, state: State) -> NDArray[np.float64]:
+        return self.full(state)[: 3 * self.n_points].reshape(-1, 3)
+
+    def commit(self, state: State) -> State:
+        q = state.q.copy()
+        refs = list(state.refs)
+        for b, body in enumerate(self.bodies):
+            p, refs[b] = body.commit(self.body_p(state, b), state.refs[b])
+            cols = self.body_cols[b]
+            q[cols[cols >= 0]] = p[cols >= 0]
+        return State(q, state.lam, tuple(refs))
+
+    # ------------------------------------------------------------------ evaluation
+    def _load_points(self, b: int):
+        body = self.bodies[b]
+        if not body.forces:
+            return np.zeros((0, 3)), np.zeros((0, 3))
+        F = np.array([f for f, _ in body.forces])
+        P = np.array([p for _, p in body.forces])
+        return F, P
+
+    def potential(self, state: State) -> float:
+        z = self.full(state)
+        u = z[self.E]
+        es, eb = element.evaluate("energies", u, self.params, *self.shell._consts(), self.shell.director)
+        value = float(es.sum() + eb.sum())
+        value -= state.lam * float(self._force_full @ (z - self.z_rest))
+        if self.model._pressure:
+            vol = np.asarray(pressure_kernels()["value"](u[:, :9]))
+            vol0 = np.asarray(pressure_kernels()["value"](self.z_rest[self.E][:, :9]))
+            value -= state.lam * self.model._pressure * float(vol.sum() - vol0.sum())
+        for b, body in enumerate(self.bodies):
+            p = self.body_p(state, b)
+            F, P = self._load_points(b)
+            if len(F):
+                value -= state.lam * float(np.sum(F * (body.positions(p, P, state.refs[b]) - P)))
+            if isinstance(body, PlanarRigidBody) and body.moment:
+                value -= state.lam * body.moment * p[2]
+        return value
+
+    def evaluate(self, state: State, hessian: bool = True, dr_dlam: bool = False) -> Evaluation:
+        shell = self.shell
+        lam = state.lam
+        z = self.full(state)
+        u = z[self.E]
+        consts = shell._consts()
+        need_h = hessian or dr_dlam
+        if need_h:
+            g_e, h_e = element.evaluate("grad_hess", u, self.params, *consts, shell.director)
+        else:
+            g_e = element.evaluate("grad", u, self.params, *consts, shell.director)
+        es, eb = element.evaluate("energies", u, self.params, *consts, shell.director)
+        energy = float(es.sum() + eb.sum()) - lam * float(self._force_full @ (z - self.z_rest))
+        force_scale = np.abs(g_e)
+        p_load = self.model._pressure
+        gp_unit = None
+        if p_load:
+            pk = pressure_kernels()
+            gp, hp = (np.asarray(a) for a in pk["grad_hess"](u[:, :9]))
+            vol = np.asarray(pk["value"](u[:, :9])).sum()
+            vol0 = np.asarray(pk["value"](self.z_rest[self.E][:, :9])).sum()
+            energy -= lam * p_load * float(vol - vol0)
+            g_e = g_e.copy()
+            g_e[:, :9] -= lam * p_load * gp
+            if need_h:
+                h_e = h_e.copy()
+                h_e[:, :9, :9] -= lam * p_load * hp
+            gp_unit = np.bincount(self.E[:, :9].ravel(), (-p_load * gp).ravel(), minlength=self.N)
+        g_z = np.bincount(self.E.ravel(), g_e.ravel(), minlength=self.N) - lam * self._force_full
+        scale_z = np.bincount(self.E.ravel(), force_scale.ravel(), minlength=self.N)
+        load_z = -self._force_full if gp_unit is None else gp_unit - self._force_full  # ∂g_z/∂λ at fixed z
+
+        nf = len(self.free_idx)
+        r = np.zeros(self.n_q)
+        r[:nf] = g_z[self.free_idx]
+        fscale2 = float(np.sum(scale_z[self.free_idx] ** 2))
+        load_r = np.zeros(self.n_q)
+        load_r[:nf] = load_z[self.free_idx]
+
+        # rigid bodies: Jacobians of attached points, chain rule, body loads
+        coef = np.zeros((len(self.att_full), 6))
+        bb_blocks, dr_body = [], np.zeros(self.n_q)
+        zdot = self.rate.copy() if dr_dlam else None
+        row0 = 0
+        for b, body in enumerate(self.bodies):
+            p = self.body_p(state, b)
+            ref = state.refs[b]
+            pts = self.body_att[b]
+            X = self.body_points[b]
+            J = body.jacobian(p, X, ref).reshape(-1, body.n_dofs)  # (3k, nd)
+            k3 = J.shape[0]
+            coef[row0:row0 + k3, : body.n_dofs] = J
+            row0 += k3
+            dofs = (3 * pts[:, None] + np.arange(3)).ravel()
+            g_att = g_z[dofs]
+            F, P = self._load_points(b)
+            g_p = J.T @ g_att
+            W = g_att.reshape(-1, 3)
+            Xw = X
+            load_p = J.T @ load_z[dofs]
+            if len(F):
+                Jf = body.jacobian(p, P, ref).reshape(-1, body.n_dofs)
+                g_p -= lam * (Jf.T @ F.ravel())
+                load_p -= Jf.T @ F.ravel()
+                W = np.vstack([W, -lam * F])
+                Xw = np.vstack([X, P])
+            if isinstance(body, PlanarRigidBody) and body.moment:
+                g_p[2] -= lam * body.moment
+                load_p[2] -= body.moment
+            cols = self.body_cols[b]
+            free = cols >= 0
+            r[cols[free]] += g_p[free]
+            load_r[cols[free]] += load_p[free]
+            fscale2 += float(np.sum((np.abs(J.T) @ scale_z[dofs])[free] ** 2))
+            if need_h:
+                G = body.weighted_hessian(p, Xw, W, ref)
+                bb_blocks.append(G[np.ix_(free, free)].ravel())
+                pres = body.status == PRESCRIBED
+                if dr_dlam and np.any(pres):
+                    dr_body[cols[free]] += G[np.ix_(free, pres)] @ body.rate[pres]
+                    zdot[dofs] = J[:, pres] @ body.rate[pres]
+        ev = Evaluation(energy, r, float(np.sqrt(fscale2)))
+        if need_h:
+            coeftab = np.concatenate([[1.0], coef.ravel()])
+            hflat = h_e.reshape(-1)
+            data = np.bincount(self.ff_pos, hflat[self.ff_src], minlength=self.nnz)
+            if len(self.at_src):
+                data += np.bincount(self.at_pos, hflat[self.at_src] * coeftab[self.at_rs] * coeftab[self.at_cs],
+                                    minlength=self.nnz)
+            for pos, blk in zip(self.bb_pos, bb_blocks, strict=True):
+                data += np.bincount(pos, blk, minlength=self.nnz)
+            if hessian:
+                ev.hessian = sp.csr_matrix((data, self.pattern_cols, self.indptr), shape=(self.n_q, self.n_q))
+        if dr_dlam:
+            # ∂r/∂λ = Tᵀ H_z ż + (second-derivative terms of prescribed body DOFs) + Tᵀ ∂g_z/∂λ
+            hz = np.einsum("eij,ej->ei", h_e, zdot[self.E])
+            hz_full = np.bincount(self.E.ravel(), hz.ravel(), minlength=self.N)
+            d = np.zeros(self.n_q)
+            d[:nf] = hz_full[self.free_idx]
+            row0 = 0
+            for b, body in enumerate(self.bodies):
+                k3 = 3 * len(self.body_att[b])
+                J = coef[row0:row0 + k3, : body.n_dofs]
+                row0 += k3
+                dofs = (3 * self.body_att[b][:, None] + np.arange(3)).ravel()
+                cols = self.body_cols[b]
+                d[cols[cols >= 0]] += (J.T @ hz_full[dofs])[cols >= 0]
+            ev.dr_dlam = d + dr_body + load_r
+        return ev
+
+    # ------------------------------------------------------------------ rigid-body modes
+    def rigid_body_modes(self, state: State) -> tuple[int, list[str]]:
+        x = self.positions(state)
+        c = x.mean(axis=0)
+        modes = np.zeros((6, self.N))
+        names = ["translation along x", "translation along y", "translation along z",
+                 "rotation about x", "rotation about y", "rotation about z"]
+        for k in range(3):
+            modes[k, : 3 * self.n_points] = np.tile(np.eye(3)[k], self.n_points)
+            w = np.eye(3)[k]
+            modes[3 + k, : 3 * self.n_points] = np.cross(w, x - c).ravel()
+        rows = [modes[:, self.fixed].T]
+        for b, body in enumerate(self.bodies):
+            pts = self.body_att[b]
+            dofs = (3 * pts[:, None] + np.arange(3)).ravel()
+            J = body.jacobian(self.body_p(state, b), self.body_points[b], state.refs[b]).reshape(-1, body.n_dofs)
+            J = J[:, self.body_cols[b] >= 0]
+            M = modes[:, dofs].T
+            if J.shape[1]:
+                M = M - J @ np.linalg.lstsq(J, M, rcond=None)[0]
+            rows.append(M)
+        A = np.vstack(rows)
+        scale = np.linalg.norm(modes, axis=1).max()
+        if A.shape[0] == 0:
+            return 6, names
+        s, Vt = np.linalg.svd(A / scale, full_matrices=True)[1:]
+        rank = int(np.sum(s > 1e-9))
+        null = Vt[rank:]
+        pure = [names[k] for k in range(6) if np.linalg.norm(null @ np.eye(6)[k]) > 1.0 - 1e-6]
+        return 6 - rank, pure

@@ -1,0 +1,165 @@
+"""Newton's method on the reduced unknowns with the exact Hessian, at a fixed load factor.
+
+State machine (one :class:`NewtonState` per iteration): evaluate (Π, r, H) at q → test convergence → factorise H →
+step d = −H⁻¹ r → line search → next q. Two globalisations:
+
+* ``merit="energy"`` (default): if d descends Π (rᵀd < 0), backtrack on Π (Armijo) — near a minimum the energy
+  differences drown in round-off, so a step that reduces ‖r‖ is accepted as well; otherwise (indefinite H, d not a
+  descent direction) backtrack on ‖r‖.
+* ``merit="residual"``: always backtrack on ½‖r‖² (for which the Newton step is always a descent direction, since
+  ∇(½‖r‖²)·d = −‖r‖²), so the iteration also converges to unstable equilibria.
+
+Convergence needs both ``‖r‖ ≤ rtol·f_ref + atol`` and ``‖Δq‖ ≤ step_tol·(1 + ‖q‖)`` for the last step, with the
+force scale ``f_ref = max(|λ|·‖∂r/∂λ‖ (loads), ‖Σ_e |g_e|‖ (internal forces))``. Failure raises
+:class:`NewtonDidNotConverge` with the history and the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .linalg import Factorization, SingularMatrixError, factorize
+from .model import Evaluation, Model, State
+
+
+@dataclass
+class NewtonOptions:
+    rtol: float = 1e-9
+    atol: float = 1e-12
+    step_tol: float = 1e-7
+    max_iter: int = 30
+    merit: str = "energy"  # or "residual"
+    max_backtracks: int = 30
+    armijo: float = 1e-4
+
+
+@dataclass
+class NewtonHistory:
+    """Per iteration: residual norm, step norm, line-search step length, energy."""
+
+    residual: list[float] = field(default_factory=list)
+    step: list[float] = field(default_factory=list)
+    alpha: list[float] = field(default_factory=list)
+    energy: list[float] = field(default_factory=list)
+
+    def table(self) -> str:
+        lines = ["  it   |r|          |dq|         alpha     energy"]
+        for k, r in enumerate(self.residual):
+            s = self.step[k] if k < len(self.step) else float("nan")
+            a = self.alpha[k] if k < len(self.alpha) else float("nan")
+            lines.append(f"{k:4d}   {r:.4e}   {s:.4e}   {a:.3g}   {self.energy[k]:.10e}")
+        return "\n".join(lines)
+
+
+class NewtonDidNotConverge(RuntimeError):  # noqa: N818  (the name says what happened)
+    """Newton failed; ``reason`` is one of 'max_iter', 'line_search', 'nan', 'singular'."""
+
+    def __init__(self, reason: str, history: NewtonHistory, state: State, message: str = "") -> None:
+        self.reason, self.history, self.state = reason, history, state
+        super().__init__(f"Newton did not converge ({reason}){': ' + message if message else ''}\n{history.table()}")
+
+
+@dataclass
+class NewtonResult:
+    """Outcome of :func:`newton`. ``factorization`` is of the Hessian at the returned state (if converged)."""
+
+    state: State
+    converged: bool
+    reason: str
+    history: NewtonHistory
+    evaluation: Evaluation | None = None
+    factorization: Factorization | None = None
+    iterations: int = 0
+
+
+def _tolerance(model: Model, ev: Evaluation, lam: float, opts: NewtonOptions, load_norm: float) -> float:
+    return opts.rtol * max(abs(lam) * load_norm, ev.force_scale) + opts.atol
+
+
+def newton(model: Model, state: State, options: NewtonOptions | None = None, backend: str | None = None
+           ) -> NewtonResult:
+    """Solve r(q, λ) = 0 for q at the state's λ, from the state's q. Never raises: see ``.converged``."""
+    opts = options or NewtonOptions()
+    hist = NewtonHistory()
+    st = state.copy()
+    ev = model.evaluate(st, hessian=True, dr_dlam=True)
+    load_norm = float(np.linalg.norm(ev.dr_dlam))
+    last_step = np.inf
+    for it in range(opts.max_iter + 1):
+        rn = float(np.linalg.norm(ev.residual))
+        hist.residual.append(rn)
+        hist.energy.append(ev.energy)
+        if not np.isfinite(rn) or not np.isfinite(ev.energy):
+            return NewtonResult(st, False, "nan", hist, ev, iterations=it)
+        tol = _tolerance(model, ev, st.lam, opts, load_norm)
+        small_step = last_step <= opts.step_tol * (1.0 + float(np.linalg.norm(st.q)))
+        if rn <= tol and (small_step or rn == 0.0 or (it == 0 and rn <= 1e-3 * tol)):
+            try:
+                fac = factorize(ev.hessian, backend)
+            except SingularMatrixError:
+                fac = None
+            return NewtonResult(st, True, "converged", hist, ev, fac, iterations=it)
+        if it == opts.max_iter:
+            break
+        try:
+            fac = factorize(ev.hessian, backend)
+            d = -fac.solve(ev.residual)
+        except SingularMatrixError:
+            return NewtonResult(st, False, "singular", hist, ev, iterations=it)
+        alpha, trial, ev_t = _line_search(model, st, ev, d, opts)
+        if trial is None:
+            return NewtonResult(st, False, "line_search", hist, ev, iterations=it)
+        hist.alpha.append(alpha)
+        last_step = alpha * float(np.linalg.norm(d))
+        hist.step.append(last_step)
+        st, ev = trial, ev_t
+    return NewtonResult(st, False, "max_iter", hist, ev, iterations=opts.max_iter)
+
+
+def _line_search(model: Model, st: State, ev: Evaluation, d: np.ndarray, opts: NewtonOptions):
+    r0 = float(ev.residual @ ev.residual)
+    slope = float(ev.residual @ d)
+    use_energy = opts.merit == "energy" and slope < 0.0
+    alpha = 1.0
+    for _ in range(opts.max_backtracks):
+        trial = State(st.q + alpha * d, st.lam, st.refs)
+        ev_t = model.evaluate(trial, hessian=False)
+        r1 = float(ev_t.residual @ ev_t.residual)
+        if np.isfinite(ev_t.energy) and np.isfinite(r1):
+            if (use_energy and ev_t.energy <= ev.energy + opts.armijo * alpha * slope) or (
+                r1 <= (1.0 - 2.0 * opts.armijo * alpha) * r0
+            ):
+                return alpha, trial, model.evaluate(trial, hessian=True)
+        alpha *= 0.5
+    return alpha, None, None
+
+
+def solve(model: Model, lam: float = 1.0, state: State | None = None, options: NewtonOptions | None = None,
+          n_steps: int = 1, check_supports: bool = True, backend: str | None = None) -> NewtonResult:
+    """Static equilibrium at load factor ``lam`` by Newton, in ``n_steps`` equal load increments.
+
+    Checks the supports first (rigid-body modes make the problem singular) and raises
+    :class:`NewtonDidNotConverge` if any increment fails. Returns the converged result with inertia available
+    through ``result.factorization.inertia``.
+    """
+    st = model.initial_state() if state is None else state.copy()
+    if check_supports:
+        n_modes, names = model.rigid_body_modes(st)
+        if n_modes:
+            what = f" ({', '.join(names)})" if names else ""
+            raise ValueError(
+                f"the supports leave {n_modes} rigid-body mode{'s' * (n_modes > 1)}{what}; fix more vertex "
+                "components, clamp an edge, or fix the DOFs of a rigid body"
+            )
+    lam0 = st.lam
+    res = None
+    for k in range(1, n_steps + 1):
+        st.lam = lam0 + (lam - lam0) * k / n_steps
+        res = newton(model, st, options, backend)
+        if not res.converged:
+            raise NewtonDidNotConverge(res.reason, res.history, res.state, f"at load factor {st.lam:g}")
+        st = model.commit(res.state)
+        res.state = st
+    return res

@@ -1,0 +1,224 @@
+"""The shell: a triangle mesh with thickness, material and a rest state; its energy as a function of the state.
+
+State of the bare shell: positions ``x`` (n, 3) [mm] and one director angle per edge ``theta`` (ne,) [rad]
+(see :mod:`curvefold.mechanics.forms`). Supports, loads and rigid bodies live in :class:`~.model.Model`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import element
+from .forms import CLAMPED, FREE, INTERIOR
+from .material import Material
+from .topology import Topology, build_topology
+
+
+@dataclass(frozen=True)
+class RestForms:
+    """User-given rest forms per face, in each face's basis (x1 − x0, x2 − x0) of the rest mesh.
+
+    abar: (m, 2, 2) rest first fundamental form [mm²]; bbar: (m, 2, 2) rest second fundamental form [mm].
+    """
+
+    abar: NDArray[np.float64]
+    bbar: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Stencil:
+    """Per-face element stencil: points (m, 6), edges (m, 3), orientation signs (m, 3), edge kinds (m, 3)."""
+
+    points: NDArray[np.int64]
+    edges: NDArray[np.int64]
+    sign: NDArray[np.float64]
+    kind: NDArray[np.int64]
+
+    def element_dofs(self, n_points: int) -> NDArray[np.int64]:
+        """(m, 21) indices into the full state vector z = [x.ravel() (3·n_points), theta]."""
+        pos = (3 * self.points[:, :, None] + np.arange(3)).reshape(-1, 18)
+        return np.concatenate([pos, 3 * n_points + self.edges], axis=1)
+
+
+@dataclass(frozen=True)
+class FaceEnergies:
+    """Per-face energies [N·mm] and energy densities [N·mm/mm² = N/mm]."""
+
+    stretching: NDArray[np.float64]
+    bending: NDArray[np.float64]
+    rest_area: NDArray[np.float64]
+
+    @property
+    def stretching_density(self) -> NDArray[np.float64]:
+        return self.stretching / self.rest_area
+
+    @property
+    def bending_density(self) -> NDArray[np.float64]:
+        return self.bending / self.rest_area
+
+    @property
+    def total(self) -> float:
+        return float(self.stretching.sum() + self.bending.sum())
+
+
+class Shell:
+    """Kirchhoff–Love thin shell on a triangle mesh (St. Venant–Kirchhoff, midedge-director bending).
+
+    Parameters
+    ----------
+    vertices: (n, 3) rest positions [mm] (a (n, 2) array is taken as flat, z = 0).
+    faces: (m, 3) vertex indices, consistently oriented.
+    thickness: t [mm], > 0.
+    material: :class:`Material` (E [MPa], ν).
+    rest: ``"as_given"`` (stress-free in the given mesh, the default), ``"flat"`` (rest curvature b̄ = 0: a sheet cut
+        flat and forced into the given shape), or :class:`RestForms`.
+    director: ``"sin"`` (unit midedge directors, default) or ``"tan"`` (Chen et al.'s tangent variant).
+    """
+
+    def __init__(
+        self,
+        vertices: ArrayLike,
+        faces: ArrayLike,
+        thickness: float,
+        material: Material | None = None,
+        rest: str | RestForms = "as_given",
+        director: str = "sin",
+    ) -> None:
+        X = np.asarray(vertices, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] not in (2, 3):
+            raise ValueError(f"vertices must be an (n, 3) array, got shape {X.shape}")
+        if X.shape[1] == 2:
+            X = np.column_stack([X, np.zeros(len(X))])
+        if not np.all(np.isfinite(X)):
+            raise ValueError("vertices contain NaN or infinite coordinates")
+        if not thickness > 0.0:
+            raise ValueError(f"thickness must be positive, got t = {thickness} mm")
+        if director not in ("sin", "tan"):
+            raise ValueError(f"director must be 'sin' or 'tan', got {director!r}")
+        self.rest_positions = X
+        self.topology: Topology = build_topology(faces, len(X))
+        self.thickness = float(thickness)
+        self.material = material if material is not None else Material()
+        self.director = director
+        self._check_geometry()
+        top = self.topology
+        opp = np.where(top.opposite_vertex >= 0, top.opposite_vertex, top.faces)  # any finite point on a free edge
+        kind = np.where(top.opposite_vertex >= 0, INTERIOR, FREE)
+        self.stencil = Stencil(np.concatenate([top.faces, opp], axis=1), top.face_edges, top.face_edge_sign, kind)
+        self.rest_mode = rest if isinstance(rest, str) else "given"
+        self._set_rest(rest)
+
+    # ---------------------------------------------------------------- sizes
+    @property
+    def faces(self) -> NDArray[np.int64]:
+        return self.topology.faces
+
+    @property
+    def n_vertices(self) -> int:
+        return self.topology.n_vertices
+
+    @property
+    def n_edges(self) -> int:
+        return self.topology.n_edges
+
+    @property
+    def n_faces(self) -> int:
+        return self.topology.n_faces
+
+    # ---------------------------------------------------------------- set-up
+    def _check_geometry(self) -> None:
+        X, F = self.rest_positions, self.topology.faces
+        cr = np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]])
+        area = 0.5 * np.linalg.norm(cr, axis=1)
+        edge_len2 = np.sum((X[self.topology.edges[:, 0]] - X[self.topology.edges[:, 1]]) ** 2, axis=1)
+        scale = max(float(np.mean(edge_len2)), np.finfo(float).tiny)
+        bad = np.flatnonzero(area <= 1e-10 * scale)
+        if len(bad):
+            raise ValueError(f"faces {bad[:5].tolist()} have zero area (degenerate triangles)")
+        n = cr / (2.0 * area[:, None])
+        ef = self.topology.edge_faces
+        inner = ef[:, 1] >= 0
+        cosang = np.sum(n[ef[inner, 0]] * n[ef[inner, 1]], axis=1)
+        folded = np.flatnonzero(cosang < -0.9)
+        if len(folded):
+            f, g = ef[inner][folded[0]]
+            raise ValueError(
+                f"faces {f} and {g} fold back onto each other (inverted triangle or a fold sharper than 154°)"
+            )
+
+    def _set_rest(self, rest: str | RestForms) -> None:
+        X, F = self.rest_positions, self.topology.faces
+        m = len(F)
+        a1, a2 = X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]]
+        abar_mesh = np.stack(
+            [np.einsum("ij,ij->i", a1, a1), np.einsum("ij,ij->i", a1, a2),
+             np.einsum("ij,ij->i", a1, a2), np.einsum("ij,ij->i", a2, a2)], axis=1
+        ).reshape(m, 2, 2)
+        if isinstance(rest, RestForms):
+            abar = np.asarray(rest.abar, dtype=float).reshape(m, 2, 2)
+            bbar = np.asarray(rest.bbar, dtype=float).reshape(m, 2, 2)
+            if np.any(np.linalg.det(abar) <= 0.0):
+                raise ValueError("rest first fundamental forms must be positive definite")
+        elif rest in ("as_given", "flat"):
+            abar = abar_mesh
+            bbar = np.zeros((m, 2, 2))
+        else:
+            raise ValueError(f"rest must be 'as_given', 'flat' or RestForms, got {rest!r}")
+        self.abar, self.bbar = abar, bbar
+        self.rest_area = 0.5 * np.sqrt(np.linalg.det(abar))
+        if rest == "as_given":
+            # b̄ = b of the rest mesh with the directors on the bisectors (θ = 0): zero energy at rest
+            self.bbar = self.second_forms(X, np.zeros(self.n_edges))
+
+    def params(self, stencil: Stencil | None = None) -> NDArray[np.float64]:
+        """(m, 19) per-face parameters of the element kernels."""
+        st = self.stencil if stencil is None else stencil
+        m = self.n_faces
+        return np.concatenate(
+            [st.sign, st.kind.astype(float), self.abar.reshape(m, 4), np.linalg.inv(self.abar).reshape(m, 4),
+             self.bbar.reshape(m, 4), self.rest_area[:, None]], axis=1
+        )
+
+    def with_stencil_kinds(self, edges: NDArray[np.int64], ghosts: NDArray[np.int64]) -> Stencil:
+        """Stencil with boundary ``edges`` clamped, their director given by the ghost points ``ghosts``."""
+        st = self.stencil
+        slot = np.isin(st.edges, edges)
+        lookup = dict(zip(edges.tolist(), ghosts.tolist(), strict=True))
+        points = st.points.copy()
+        kind = st.kind.copy()
+        f, i = np.nonzero(slot)
+        points[f, 3 + i] = [lookup[e] for e in st.edges[f, i].tolist()]
+        kind[f, i] = CLAMPED
+        return replace(st, points=points, kind=kind)
+
+    # ---------------------------------------------------------------- evaluation
+    def element_unknowns(self, x: NDArray, theta: NDArray, stencil: Stencil | None = None) -> NDArray:
+        """(m, 21) element unknowns gathered from positions x (≥n, 3) and edge angles theta (ne,)."""
+        st = self.stencil if stencil is None else stencil
+        return np.concatenate([x[st.points].reshape(-1, 18), theta[st.edges]], axis=1)
+
+    def second_forms(self, x: NDArray, theta: NDArray) -> NDArray[np.float64]:
+        """(m, 2, 2) discrete second fundamental forms (free-edge stencil), in each face's basis."""
+        u = self.element_unknowns(np.asarray(x, float), np.asarray(theta, float))
+        P = np.concatenate([self.stencil.sign, self.stencil.kind.astype(float)], axis=1)
+        return np.asarray(element.kernels(self.director)["second_forms"](u, P))
+
+    def face_energies(self, x: ArrayLike, theta: ArrayLike | None = None, stencil: Stencil | None = None
+                      ) -> FaceEnergies:
+        """Per-face stretching and bending energies at positions x (n, 3) and edge angles theta (default 0)."""
+        x = np.asarray(x, dtype=float)
+        theta = np.zeros(self.n_edges) if theta is None else np.asarray(theta, dtype=float)
+        u = self.element_unknowns(x, theta, stencil)
+        es, eb = element.evaluate("energies", u, self.params(stencil), *self._consts(), self.director)
+        return FaceEnergies(es, eb, self.rest_area)
+
+    def energy(self, x: ArrayLike, theta: ArrayLike | None = None) -> tuple[float, float]:
+        """Total (stretching, bending) energy [N·mm]."""
+        fe = self.face_energies(x, theta)
+        return float(fe.stretching.sum()), float(fe.bending.sum())
+
+    def _consts(self) -> tuple[float, float, float]:
+        return self.thickness, self.material.lam, self.material.mu
