@@ -148,11 +148,20 @@ class Design:
         return ruled_isometric_panel(c.flat[pick], c.xyz[pick], self.panel.polygon, sign, c.u[pick])
 
     def designed_fold_sign(self) -> int:
-        """Which sign of φ = ±arccos(k/K) the designed surface itself has at the lower crease."""
-        ruled = self.ruled_panel(1)
-        probe = self.panel_mesh.vertices
-        error = np.abs(ruled.map_points(probe) - self.surface.to_3d(probe)).max()
-        return 1 if error < 1e-3 * self.panel.lower.length else -1
+        """Which sign of φ = ±arccos(k/K) the designed surface itself has at the lower crease.
+
+        With n = cos φ B − sin φ N (isometry module), sin φ = −n·N for the surface normal n and the
+        crease's Frenet normal N, read off where the crease is most curved.
+        """
+        c = self.lower
+        tangent = np.gradient(c.xyz, c.u, axis=0)
+        bend = np.gradient(tangent, c.u, axis=0)
+        speed = np.linalg.norm(tangent, axis=1, keepdims=True)
+        t = tangent / speed
+        normal_part = bend - np.sum(bend * t, axis=1, keepdims=True) * t
+        j = int(np.argmax(np.linalg.norm(normal_part, axis=1)))
+        frenet_normal = normal_part[j] / np.linalg.norm(normal_part[j])
+        return 1 if -(self.surface.normal(c.flat[j : j + 1])[0] @ frenet_normal) > 0 else -1
 
     def verdicts(self) -> list[dict]:
         """Feasibility checks of the second state, each {check, ok, detail}."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import make_interp_spline
 
 from curvefold.geometry.rigid import Plane
 from curvefold.geometry.surfaces import DevelopableSurface
@@ -87,17 +87,18 @@ def crease_from_flat_curve(
     """A (generally non-planar) crease drawn as a curve in the flat pattern.
 
     Args:
-        points: flat-pattern points (k, 2) [mm] the crease passes through, in order; a smooth cubic
-            spline through them (in chord length) is sampled. The first point must lie on the end ruling
-            u = u_min and the last on u = u_max (within 1e-6 of the sheet's size).
+        points: flat-pattern points (k, 2) [mm] the crease passes through, in order; a smooth quintic
+            spline through them (in chord length; lower degree for fewer than 6 points) is sampled.
+            The first point must lie on the end ruling u = u_min and the last on u = u_max (within
+            1e-6 of the sheet's size).
     """
     pts = np.asarray(points, float)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
         raise InvalidCreaseError(f"crease '{name}': needs at least 2 flat points of shape (k, 2)")
     chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-    spline = CubicSpline(chord, pts) if len(pts) > 2 else None
-    t = np.linspace(0.0, chord[-1], samples)
-    flat = spline(t) if spline is not None else pts[0] + (t / chord[-1])[:, None] * (pts[1] - pts[0])
+    # a quintic spline (C⁴): the ruling angles of eq. 2 take the crease's third derivatives
+    spline = make_interp_spline(chord, pts, k=min(5, len(pts) - 1))
+    flat = spline(np.linspace(0.0, chord[-1], samples))
     u, _ = surface.ruling_coordinates(flat)
     size = surface.u_max - surface.u_min
     if u[0] > u[-1]:
