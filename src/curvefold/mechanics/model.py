@@ -476,6 +476,11 @@ class _Reduction:
             vol = np.asarray(pressure_kernels()["value"](u[:, :9]))
             vol0 = np.asarray(pressure_kernels()["value"](self.z_rest[self.E][:, :9]))
             value -= state.lam * self.model._pressure * float(vol.sum() - vol0.sum())
+        return value + self._body_load_potential(state)
+
+    def _body_load_potential(self, state: State) -> float:
+        """−λ (Σ F·(x_P − P) + M ψ) of the loads on rigid bodies."""
+        value = 0.0
         for b, body in enumerate(self.bodies):
             p = self.body_p(state, b)
             F, P = self._load_points(b)
@@ -566,7 +571,7 @@ class _Reduction:
                 if dr_dlam and np.any(pres):
                     dr_body[cols[free]] += G[np.ix_(free, pres)] @ body.rate[pres]
                     zdot[dofs] = J[:, pres] @ body.rate[pres]
-        ev = Evaluation(energy, r, float(np.sqrt(fscale2)))
+        ev = Evaluation(energy + self._body_load_potential(state), r, float(np.sqrt(fscale2)))
         if need_h:
             coeftab = np.concatenate([[1.0], coef.ravel()])
             hflat = h_e.reshape(-1)
