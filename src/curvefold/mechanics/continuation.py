@@ -86,7 +86,7 @@ class ContinuationOptions:
     max_steps: int = 200
     lam_max: float = 1.0
     lam_min: float = -np.inf
-    probe_max: float = np.inf  # stop when the control probe reaches it (displacement control)
+    probe_limit: float | None = None  # displacement control: stop when the control probe reaches it
     target_iterations: int = 5
     max_corrector_iterations: int = 12
     rtol: float = 1e-9
@@ -237,8 +237,8 @@ class _Tracer:
                     return s.lam - lam_t
             else:
                 target = self.control.value(model, current) + opts.direction * ds
-                if opts.direction > 0:
-                    target = min(target, opts.probe_max)
+                if opts.probe_limit is not None and (target - opts.probe_limit) * opts.direction > 0:
+                    target = opts.probe_limit
                 dq_dc = t[:n] * self.s_q / (self.c_q @ (t[:n] * self.s_q) or 1.0)
                 dc = target - self.control.value(model, current)
                 pred = State(current.q + dc * dq_dc, current.lam + dc * t[n] / (self.c_q @ (t[:n] * self.s_q)
@@ -269,9 +269,10 @@ class _Tracer:
             if current.lam >= opts.lam_max - 1e-12 or current.lam <= opts.lam_min + 1e-12:
                 path.stopped = "load factor limit reached"
                 return path
-            if self.control is not None and self.control.value(model, current) >= opts.probe_max - 1e-12:
-                path.stopped = "control probe limit reached"
-                return path
+            if self.control is not None and opts.probe_limit is not None:
+                if (self.control.value(model, current) - opts.probe_limit) * opts.direction >= -1e-12:
+                    path.stopped = "control probe limit reached"
+                    return path
         path.stopped = "max_steps reached"
         return path
 

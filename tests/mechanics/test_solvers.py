@@ -1,0 +1,126 @@
+"""Solvers: inertia, Newton's honest failure, the cantilever against the elastica, path following."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from curvefold.mechanics import (
+    ContinuationOptions,
+    Material,
+    Model,
+    NewtonDidNotConverge,
+    NewtonOptions,
+    Probe,
+    Shell,
+    continuation,
+    factorize,
+    meshes,
+    smallest_eigenpairs,
+    solve,
+    stability,
+)
+
+
+def cantilever(nx=32, ny=2, load=4.0):
+    """Sze et al. 3.1: L = 10, b = 1, t = 0.1, E = 1.2e6, ν = 0, clamped at x = 0, end shear P·λ."""
+    V, F = meshes.rectangle(10.0, 1.0, nx, ny)
+    model = Model(Shell(V, F, 0.1, Material(1.2e6, 0.0)))
+    model.clamp(vertices=np.flatnonzero(np.isclose(V[:, 0], 0.0)))
+    tip = np.flatnonzero(np.isclose(V[:, 0], 10.0))
+    model.add_edge_load([0.0, 0.0, load / 1.0], vertices=tip)
+    return model, tip
+
+
+def shallow_arch(n=20):
+    """Pinned shallow cylindrical arch (R = 10, opening 0.4 rad, t = 0.05) under a crest line load."""
+    V, F = meshes.cylinder_patch(10.0, 1.0, 0.4, n, 1)
+    model = Model(Shell(V, F, 0.05, Material(1000.0, 0.0)))
+    phi = np.arctan2(V[:, 0], V[:, 2])
+    model.fix(np.flatnonzero(np.isclose(np.abs(phi), 0.2))).fix(np.arange(len(V)), "y")
+    crest = np.flatnonzero(np.isclose(phi, 0.0))
+    model.add_nodal_force(crest, [0.0, 0.0, -0.002])
+    return model, crest
+
+
+def test_cantilever_end_shear_matches_elastica_on_a_coarse_mesh():
+    """Exact elastica at P = 4 (EI = 100, L = 10): W = 6.6996, −U = 3.2894; stated tolerance 1 % on 32×2."""
+    model, tip = cantilever()
+    res = solve(model, lam=1.0, n_steps=8)
+    d = model.displacements(res.state)[tip].mean(axis=0)
+    assert d[2] == pytest.approx(6.6996, rel=0.01)
+    assert -d[0] == pytest.approx(3.2894, rel=0.01)
+    assert res.factorization.inertia.negative == 0
+
+
+def test_newton_fails_honestly_with_history():
+    model, _ = cantilever(nx=8, ny=1)
+    with pytest.raises(NewtonDidNotConverge) as info:
+        solve(model, lam=1.0, options=NewtonOptions(max_iter=1))
+    err = info.value
+    assert err.reason == "max_iter"
+    assert len(err.history.residual) == 2 and len(err.history.step) == 1
+    assert err.history.residual[-1] > 0
+    assert "Newton did not converge (max_iter)" in str(err)
+
+
+def test_inertia_matches_dense_eigenvalues(rng):
+    # an indefinite model Hessian: the arch beyond its limit point
+    model, crest = shallow_arch(n=10)
+    st = model.initial_state()
+    st.lam = 0.0
+    st.q = np.zeros(model.n_unknowns)
+    red = model.reduction
+    st.q[red.free_pos[3 * crest + 2]] = -0.3  # push the crest through
+    H = model.evaluate(st).hessian
+    ev = np.linalg.eigvalsh(H.toarray())
+    assert factorize(H).inertia.negative == int(np.sum(ev < 0)) > 0
+    # random sparse symmetric indefinite matrices
+    for k in range(5):
+        A = sp.random(150, 150, density=0.05, random_state=k)
+        A = (A + A.T + sp.diags(rng.uniform(-1, 3, 150))).tocsc()
+        ev = np.linalg.eigvalsh(A.toarray())
+        assert factorize(A).inertia.negative == int(np.sum(ev < 0))
+    rep = stability(model, st, n_eigenpairs=3)
+    np.testing.assert_allclose(rep.eigenvalues, np.linalg.eigvalsh(H.toarray())[:3], rtol=1e-8)
+
+
+def test_shift_invert_eigenpairs_on_a_larger_matrix():
+    model, _ = cantilever(nx=16, ny=2)
+    H = model.evaluate(model.initial_state()).hessian
+    w, v = smallest_eigenpairs(H, 3)
+    dense = np.linalg.eigvalsh(H.toarray())[:3]
+    np.testing.assert_allclose(w, dense, rtol=1e-8)
+    np.testing.assert_allclose(H @ v, v * w, atol=1e-6 * abs(H).max())
+
+
+def test_arclength_passes_the_limit_point_of_a_snapping_arch():
+    model, crest = shallow_arch()
+    probe = Probe("w", vertex=crest[0], component="z")
+    opts = ContinuationOptions(ds=0.05, ds_max=0.3, lam_max=2.0, max_steps=25)
+    path = continuation(model, opts, [probe])
+    lam, w, neg = path.lam, path.column("w"), path.column("n_negative")
+    k = int(np.argmax(lam))
+    assert 0 < k < len(lam) - 3, "the limit point is inside the traced path"
+    assert np.all(np.diff(w) < 0), "the crest moves down monotonically through the fold"
+    assert np.all(neg[:k] == 0) and np.all(neg[k + 1:] >= 1), "stable before the fold, unstable after"
+    assert lam[-1] < lam[k] - 0.1
+    # displacement control along the same path: the load factor peaks at the same value
+    opts = ContinuationOptions(method="displacement", ds=0.01, max_steps=40, probe_limit=-0.3, direction=-1.0)
+    dpath = continuation(model, opts, [probe], control=probe)
+    dlam = dpath.lam
+    assert max(dlam) == pytest.approx(lam[k], rel=0.02)
+    # restart from a path point
+    again = continuation(model, ContinuationOptions(ds=0.05, max_steps=3, lam_max=2.0), [probe],
+                         start=path.points[k + 2])
+    assert again.points[0].lam == pytest.approx(path.points[k + 2].lam, rel=1e-8)
+    assert again.column("w")[-1] < path.points[k + 2].probes["w"]
+
+
+def test_example_cantilever_runs():
+    import runpy
+    from pathlib import Path
+
+    example = Path(__file__).parents[2] / "examples" / "cantilever.py"
+    main = runpy.run_path(str(example))["main"]
+    out = main(nx=16, ny=1)
+    assert out["W"] == pytest.approx(6.6996, rel=0.02)
