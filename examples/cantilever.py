@@ -14,8 +14,10 @@ def main(nx: int = 32, ny: int = 2) -> dict[str, float]:
     probes = [Probe("U", vertex=tip[0], component="x"), Probe("W", vertex=tip[0], component="z")]
     path = load_control(model, np.linspace(0.05, 1.0, 20), probes)
     for p in path.points:
-        print(f"P/Pmax = {p.lam:4.2f}   -U = {-p.probes['U']:6.3f}   W = {p.probes['W']:6.3f}   "
-              f"U_S = {p.stretching:.3e}   U_B = {p.bending:.3e}   stable = {p.stable}")
+        print(
+            f"P/Pmax = {p.lam:4.2f}   -U = {-p.probes['U']:6.3f}   W = {p.probes['W']:6.3f}   "
+            f"U_S = {p.stretching:.3e}   U_B = {p.bending:.3e}   stable = {p.stable}"
+        )
     return {"U": -path.points[-1].probes["U"], "W": path.points[-1].probes["W"]}
 
 

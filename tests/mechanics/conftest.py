@@ -9,8 +9,10 @@ import triangle
 
 def irregular_rectangle(length: float, width: float, max_area: float, seed: int = 0):
     """Unstructured Delaunay mesh of a rectangle (``triangle``, quality 30°), interior points jittered."""
-    box = {"vertices": np.array([[0, 0], [length, 0], [length, width], [0, width]], float),
-           "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0]])}
+    box = {
+        "vertices": np.array([[0, 0], [length, 0], [length, width], [0, width]], float),
+        "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0]]),
+    }
     out = triangle.triangulate(box, f"pq30a{max_area:.10f}")
     V, F = out["vertices"], out["triangles"]
     rng = np.random.default_rng(seed)

@@ -1,4 +1,5 @@
-"""Reduced problem: supports, loads, rigid bodies — derivatives against finite differences, checks of inputs."""
+"""Reduced problem: supports, loads, rigid bodies — derivatives against finite differences, checks of
+inputs."""
 
 import numpy as np
 import pytest
@@ -125,7 +126,9 @@ def test_bad_inputs_raise_clear_errors():
     with pytest.raises(ValueError, match="oriented inconsistently"):
         Shell(V, np.vstack([F[:1, ::-1], F[1:]]), 0.1)
     with pytest.raises(ValueError, match="non-manifold edge"):
-        e = shell.topology.edges[shell.topology.edge_faces[:, 1] >= 0][0]  # an interior edge: add a third face
+        e = shell.topology.edges[shell.topology.edge_faces[:, 1] >= 0][
+            0
+        ]  # an interior edge: add a third face
         Shell(np.vstack([V, [1.0, 1.0, 1.0]]), np.vstack([F, [e[0], e[1], len(V)]]), 0.1)
     with pytest.raises(ValueError, match="non-manifold vertices"):  # two triangles touching at one vertex
         Shell([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]], [[0, 1, 2], [0, 3, 4]], 0.1)

@@ -49,7 +49,8 @@ def test_uniform_stretch_matches_svk_closed_form(nu, stretch):
 
 
 def _cylinder_bending_errors(max_area, radius, mat, t, seed):
-    """Bend a flat irregular sheet onto a cylinder, minimise over the director angles, compare U_B with D κ²/2.
+    """Bend a flat irregular sheet onto a cylinder, minimise over the director angles, compare U_B with D
+    κ²/2.
 
     Returns the relative errors of the total bending energy and of the mean density over the faces that do not
     touch the boundary (free boundary edges relax their directors: an O(h) boundary layer in the total).
@@ -79,9 +80,11 @@ def test_bending_to_cylinder_converges_on_irregular_meshes():
 
 
 def test_free_second_curvature_gives_beam_energy():
-    """Uniaxial bending with the second curvature free (κ2 = −ν κ1) stores E t³ κ²/24 per area, less than D κ²/2.
+    """Uniaxial bending with the second curvature free (κ2 = −ν κ1) stores E t³ κ²/24 per area, less than D
+    κ²/2.
 
-    A small-amplitude anticlastic quadratic surface z = (κ1 x² + κ2 y²)/2 on a fine irregular mesh, as rest-flat.
+    A small-amplitude anticlastic quadratic surface z = (κ1 x² + κ2 y²)/2 on a fine irregular mesh, as
+    rest-flat.
     """
     mat, t = Material(1000.0, 0.3), 0.01
     V, F = irregular_rectangle(1.0, 1.0, 0.0005, seed=2)

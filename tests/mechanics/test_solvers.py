@@ -102,7 +102,7 @@ def test_arclength_passes_the_limit_point_of_a_snapping_arch():
     k = int(np.argmax(lam))
     assert 0 < k < len(lam) - 3, "the limit point is inside the traced path"
     assert np.all(np.diff(w) < 0), "the crest moves down monotonically through the fold"
-    assert np.all(neg[:k] == 0) and np.all(neg[k + 1:] >= 1), "stable before the fold, unstable after"
+    assert np.all(neg[:k] == 0) and np.all(neg[k + 1 :] >= 1), "stable before the fold, unstable after"
     assert lam[-1] < lam[k] - 0.1
     # displacement control along the same path: the load factor peaks at the same value
     opts = ContinuationOptions(method="displacement", ds=0.01, max_steps=40, probe_limit=-0.3, direction=-1.0)
@@ -110,8 +110,9 @@ def test_arclength_passes_the_limit_point_of_a_snapping_arch():
     dlam = dpath.lam
     assert max(dlam) == pytest.approx(lam[k], rel=0.02)
     # restart from a path point
-    again = continuation(model, ContinuationOptions(ds=0.05, max_steps=3, lam_max=2.0), [probe],
-                         start=path.points[k + 2])
+    again = continuation(
+        model, ContinuationOptions(ds=0.05, max_steps=3, lam_max=2.0), [probe], start=path.points[k + 2]
+    )
     assert again.points[0].lam == pytest.approx(path.points[k + 2].lam, rel=1e-8)
     assert again.column("w")[-1] < path.points[k + 2].probes["w"]
 

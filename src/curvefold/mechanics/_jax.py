@@ -11,7 +11,9 @@ import jax
 
 jax.config.update("jax_enable_x64", True)
 
-_cache = os.environ.get("CURVEFOLD_JAX_CACHE", os.path.join(os.path.expanduser("~"), ".cache", "curvefold", "jax"))
+_cache = os.environ.get(
+    "CURVEFOLD_JAX_CACHE", os.path.join(os.path.expanduser("~"), ".cache", "curvefold", "jax")
+)
 if _cache != "0" and not jax.config.jax_compilation_cache_dir:
     jax.config.update("jax_compilation_cache_dir", _cache)
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)

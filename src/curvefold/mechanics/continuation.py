@@ -7,12 +7,12 @@ One corrector for all three: Newton on the bordered system
 
 with the constraint c(q, λ) = 0 of the method:
 
-* ``"arclength"`` (Keller): ``t̂ᵀ (ŷ − ŷ_pred) = 0`` in scaled variables ``ŷ = (q / s_q, λ)``, t̂ the unit tangent at
-  the last point, ``s_q = ‖dq/dλ‖`` at the start (so a step ``ds`` first changes λ by about ``ds/√2``); it passes
-  limit points in load and in displacement (snap-through, snap-back);
+* ``"arclength"`` (Keller): ``t̂ᵀ (ŷ − ŷ_pred) = 0`` in scaled variables ``ŷ = (q / s_q, λ)``, t̂ the unit
+  tangent at the last point, ``s_q = ‖dq/dλ‖`` at the start (so a step ``ds`` first changes λ by about
+  ``ds/√2``); it passes limit points in load and in displacement (snap-through, snap-back);
 * ``"load"``: ``λ − λ_target = 0``;
-* ``"displacement"``: ``probe(q) − target = 0`` for a :class:`Probe` on a free unknown (a vertex component or a
-  rigid-body DOF).
+* ``"displacement"``: ``probe(q) − target = 0`` for a :class:`Probe` on a free unknown (a vertex component or
+  a rigid-body DOF).
 
 The bordered matrix is factorised by SuperLU with pivoting (it stays regular at limit points where H is
 singular); the inertia of H itself is computed at every converged point (symmetric factorisation). Step sizes
@@ -123,7 +123,8 @@ class Path:
     stopped: str = ""
 
     def column(self, name: str) -> np.ndarray:
-        """Values along the path: 'lam', 'stretching', 'bending', 'potential', 'n_negative', or a probe name."""
+        """Values along the path: 'lam', 'stretching', 'bending', 'potential', 'n_negative', or a probe
+        name."""
         if name == "n_negative":
             return np.array([np.nan if p.inertia is None else p.inertia.negative for p in self.points])
         if name in ("lam", "stretching", "bending", "potential"):
@@ -138,8 +139,18 @@ class Path:
 def _point(model: Model, state: State, probes, inertia, tangent, iterations, q_scale=1.0) -> PathPoint:
     fe = model.face_energies(state)
     values = {p.name: p.value(model, state) for p in probes}
-    return PathPoint(state.lam, state, float(fe.stretching.sum()), float(fe.bending.sum()), model.energy(state),
-                     inertia, values, tangent, iterations, q_scale)
+    return PathPoint(
+        state.lam,
+        state,
+        float(fe.stretching.sum()),
+        float(fe.bending.sum()),
+        model.energy(state),
+        inertia,
+        values,
+        tangent,
+        iterations,
+        q_scale,
+    )
 
 
 class _Tracer:
@@ -191,7 +202,7 @@ class _Tracer:
                 return None
             f_ref = max(abs(st.lam) * float(np.linalg.norm(ev.dr_dlam)), ev.force_scale)
             small_step = last <= opts.step_tol * (1 + np.linalg.norm(st.q))
-            if np.linalg.norm(r) <= opts.rtol * f_ref and small_step:
+            if np.linalg.norm(r) <= opts.rtol * f_ref + ev.roundoff and small_step:
                 return st, ev, it
             if it == opts.max_corrector_iterations:
                 return None
@@ -228,7 +239,11 @@ class _Tracer:
                     return float(c_q @ (s.q - q_p) + c_lam * (s.lam - lam_p))
             elif opts.method == "load":
                 step = opts.direction * ds
-                lam_t = min(current.lam + step, opts.lam_max) if step > 0 else max(current.lam + step, opts.lam_min)
+                lam_t = (
+                    min(current.lam + step, opts.lam_max)
+                    if step > 0
+                    else max(current.lam + step, opts.lam_min)
+                )
                 dlam = lam_t - current.lam
                 pred = State(current.q + dlam * t[:n] * self.s_q / t[n], lam_t, current.refs)
                 c_q, c_lam = np.zeros(n), 1.0
@@ -241,12 +256,16 @@ class _Tracer:
                     target = opts.probe_limit
                 dq_dc = t[:n] * self.s_q / (self.c_q @ (t[:n] * self.s_q) or 1.0)
                 dc = target - self.control.value(model, current)
-                pred = State(current.q + dc * dq_dc, current.lam + dc * t[n] / (self.c_q @ (t[:n] * self.s_q)
-                                                                                    or 1.0), current.refs)
+                pred = State(
+                    current.q + dc * dq_dc,
+                    current.lam + dc * t[n] / (self.c_q @ (t[:n] * self.s_q) or 1.0),
+                    current.refs,
+                )
                 c_q, c_lam = self.c_q, 0.0
 
                 def constraint(s, target=target):
                     return self.control.value(model, s) - target
+
             out = self.correct(pred, constraint, c_q, c_lam)
             if out is None:
                 ds *= 0.5
@@ -264,8 +283,11 @@ class _Tracer:
                 t_new = self.bordered_tangent(ev_new, t)
             path.points.append(_point(model, new, self.probes, inertia, t_new, its, self.s_q))
             current, t = new, t_new
-            ds = float(np.clip(ds * np.clip(opts.target_iterations / max(its, 1), 0.5, 2.0), opts.ds_min,
-                               opts.ds_max))
+            ds = float(
+                np.clip(
+                    ds * np.clip(opts.target_iterations / max(its, 1), 0.5, 2.0), opts.ds_min, opts.ds_max
+                )
+            )
             if current.lam >= opts.lam_max - 1e-12 or current.lam <= opts.lam_min + 1e-12:
                 path.stopped = "load factor limit reached"
                 return path
@@ -277,12 +299,17 @@ class _Tracer:
         return path
 
 
-def continuation(model: Model, options: ContinuationOptions | None = None, probes=(), control: Probe | None = None,
-                 start: PathPoint | State | None = None) -> Path:
+def continuation(
+    model: Model,
+    options: ContinuationOptions | None = None,
+    probes=(),
+    control: Probe | None = None,
+    start: PathPoint | State | None = None,
+) -> Path:
     """Trace an equilibrium path from ``start`` (a state, a path point to restart from, or the rest state).
 
-    The starting state must be an equilibrium (it is corrected by Newton at its λ first). Returns a :class:`Path`
-    whose first point is the start.
+    The starting state must be an equilibrium (it is corrected by Newton at its λ first). Returns a
+    :class:`Path` whose first point is the start.
     """
     opts = options or ContinuationOptions()
     tangent, q_scale = None, 1.0
@@ -292,7 +319,9 @@ def continuation(model: Model, options: ContinuationOptions | None = None, probe
         state = model.initial_state() if start is None else start.copy()
     res = newton(model, state, NewtonOptions(merit="residual"))
     if not res.converged:
-        raise NewtonDidNotConverge(res.reason, res.history, res.state, "the starting point is not an equilibrium")
+        raise NewtonDidNotConverge(
+            res.reason, res.history, res.state, "the starting point is not an equilibrium"
+        )
     state = model.commit(res.state)
     tracer = _Tracer(model, opts, probes, control)
     path = Path(q_scale=q_scale)
@@ -310,8 +339,11 @@ def load_control(model: Model, lams, probes=(), state: State | None = None, max_
     if not res.converged:
         raise NewtonDidNotConverge(res.reason, res.history, res.state, "at the starting load factor")
     st = model.commit(res.state)
-    path.points.append(_point(model, st, probes, res.factorization.inertia if res.factorization else None, None,
-                              res.iterations))
+    path.points.append(
+        _point(
+            model, st, probes, res.factorization.inertia if res.factorization else None, None, res.iterations
+        )
+    )
     for lam_target in lams:
         lam_target = float(lam_target)
         if lam_target == st.lam:

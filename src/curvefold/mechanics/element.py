@@ -1,11 +1,12 @@
 """Per-face shell element: energy of one face's stencil, and its vmapped, jitted derivatives.
 
-Element unknowns ``u`` (21,): the positions of the stencil's six points (corners x0..x2, then the points p0..p2
-across edges 0..2), flattened, then the three edge director angles. Per-face parameters ``P`` (19,): orientation
-signs (3), edge kinds (3), ā (4), ā⁻¹ (4), b̄ (4), rest area (1).
+Element unknowns ``u`` (21,): the positions of the stencil's six points (corners x0..x2, then the points
+p0..p2 across edges 0..2), flattened, then the three edge director angles. Per-face parameters ``P`` (19,):
+orientation signs (3), edge kinds (3), ā (4), ā⁻¹ (4), b̄ (4), rest area (1).
 
-The kernels are traced once per director variant: faces are evaluated in chunks of one fixed size, the last chunk
-padded with zero-area faces (which contribute exactly nothing), so a new mesh does not trigger a new compilation.
+The kernels are traced once per director variant: faces are evaluated in chunks of one fixed size, the last
+chunk padded with zero-area faces (which contribute exactly nothing), so a new mesh does not trigger a new
+compilation.
 """
 
 from __future__ import annotations
@@ -41,9 +42,16 @@ def face_energies(u, P, thickness, lam, mu, director="sin"):
 
 # local positions (in the 21 element unknowns) of the 13 inputs of edge i's director term
 _EDGE_LOCAL = np.array(
-    [[*range(3 * i, 3 * i + 3), *range(3 * ((i + 1) % 3), 3 * ((i + 1) % 3) + 3),
-      *range(3 * ((i + 2) % 3), 3 * ((i + 2) % 3) + 3), *range(3 * (3 + i), 3 * (3 + i) + 3), 18 + i]
-     for i in range(3)]
+    [
+        [
+            *range(3 * i, 3 * i + 3),
+            *range(3 * ((i + 1) % 3), 3 * ((i + 1) % 3) + 3),
+            *range(3 * ((i + 2) % 3), 3 * ((i + 2) % 3) + 3),
+            *range(3 * (3 + i), 3 * (3 + i) + 3),
+            18 + i,
+        ]
+        for i in range(3)
+    ]
 )
 # (3, 13, 21) selection matrices S_i: element unknowns -> inputs of edge i
 _SELECT = np.zeros((3, 13, N_ELEMENT_DOFS))
@@ -58,10 +66,10 @@ def _split_params(P):
 def face_grad_hess(u, P, thickness, lam, mu, director="sin"):
     """Gradient (21,) and Hessian (21, 21) of the face energy, exploiting its structure.
 
-    ``W_S`` depends on the 9 corner coordinates only; ``W_B = Q(h_0 s_0, h_1 s_1, h_2 s_2)`` with Q quadratic, so
-    ``∇²W_B = Σ_ij Q_ij ∇(h s)_i ∇(h s)_jᵀ + Σ_i Q_i ∇²(h s)_i`` with the 13-input edge terms differentiated by
-    JAX. This is the exact Hessian (no Gauss–Newton truncation), about twice as fast as ``jax.hessian`` of the
-    whole face, and faster to compile.
+    ``W_S`` depends on the 9 corner coordinates only; ``W_B = Q(h_0 s_0, h_1 s_1, h_2 s_2)`` with Q quadratic,
+    so ``∇²W_B = Σ_ij Q_ij ∇(h s)_i ∇(h s)_jᵀ + Σ_i Q_i ∇²(h s)_i`` with the 13-input edge terms
+    differentiated by JAX. This is the exact Hessian (no Gauss–Newton truncation), about twice as fast as
+    ``jax.hessian`` of the whole face, and faster to compile.
     """
     sign, kind, abar, abar_inv, bbar, area = _split_params(P)
 
@@ -108,8 +116,9 @@ def kernels(director: str = "sin"):
         "energies": jax.jit(jax.vmap(both, in_axes=axes)),
         "grad": jax.jit(jax.vmap(jax.grad(total), in_axes=axes)),
         "grad_hess": jax.jit(jax.vmap(grad_hess, in_axes=axes)),
-        "second_forms": jax.jit(jax.vmap(lambda u, P: second_form(u[:18].reshape(6, 3), u[18:], P[0:3], P[3:6],
-                                                                 director))),
+        "second_forms": jax.jit(
+            jax.vmap(lambda u, P: second_form(u[:18].reshape(6, 3), u[18:], P[0:3], P[3:6], director))
+        ),
         "hessian_ad": jax.jit(jax.vmap(jax.hessian(total), in_axes=axes)),  # reference, for tests
     }
 
@@ -140,7 +149,10 @@ def evaluate(kind: str, u: np.ndarray, P: np.ndarray, t: float, lam: float, mu: 
             Pz[:, 18] = 0.0  # zero rest area: padded faces carry no energy
             Pc = np.concatenate([Pc, Pz])
         res = fn(uc, Pc, t, lam, mu)
-        outs.append(tuple(np.asarray(r)[: stop - start] for r in res) if isinstance(res, tuple) else
-                    (np.asarray(res)[: stop - start],))
+        outs.append(
+            tuple(np.asarray(r)[: stop - start] for r in res)
+            if isinstance(res, tuple)
+            else (np.asarray(res)[: stop - start],)
+        )
     out = tuple(np.concatenate([o[k] for o in outs]) for k in range(len(outs[0])))
     return out if len(out) > 1 else out[0]

@@ -1,13 +1,13 @@
 """Sparse symmetric factorisation with inertia: one interface, backends chosen by what is installed.
 
-* ``"superlu"`` (scipy, always available): ``splu`` in symmetric mode (``MMD_AT_PLUS_A`` ordering, no numerical
-  pivoting: ``diag_pivot_thresh=0``), so ``P A Pᵀ = L U`` with ``U = D Lᵀ`` and the signs of ``diag(U)`` give the
-  inertia (Sylvester). The ordering must come out symmetric (``perm_r == perm_c``); this is checked, and if it
-  fails the inertia is computed from a dense LDLᵀ (small matrices) or refused. SuperLU cannot reuse a symbolic
-  analysis, so every matrix is analysed afresh. One step of iterative refinement compensates for the missing
-  pivoting in the solves.
-* ``"pardiso"`` (pypardiso, optional, MKL): symmetric indefinite (mtype −2) with inertia from iparm(22/23); it keeps
-  its symbolic analysis between matrices of the same pattern.
+* ``"superlu"`` (scipy, always available): ``splu`` in symmetric mode (``MMD_AT_PLUS_A`` ordering, no
+  numerical pivoting: ``diag_pivot_thresh=0``), so ``P A Pᵀ = L U`` with ``U = D Lᵀ`` and the signs of
+  ``diag(U)`` give the inertia (Sylvester). The ordering must come out symmetric (``perm_r == perm_c``); this
+  is checked, and if it fails the inertia is computed from a dense LDLᵀ (small matrices) or refused. SuperLU
+  cannot reuse a symbolic analysis, so every matrix is analysed afresh. One step of iterative refinement
+  compensates for the missing pivoting in the solves.
+* ``"pardiso"`` (pypardiso, optional, MKL): symmetric indefinite (mtype −2) with inertia from iparm(22/23); it
+  keeps its symbolic analysis between matrices of the same pattern.
 
 ``factorize(A)`` picks pardiso when importable, else superlu; ``CURVEFOLD_SOLVER=superlu|pardiso`` overrides.
 """
@@ -70,8 +70,9 @@ class Factorization:
 
     def _superlu(self) -> None:
         try:
-            self._lu = spla.splu(self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                                 options={"SymmetricMode": True})
+            self._lu = spla.splu(
+                self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+            )
         except RuntimeError as err:  # "Factor is exactly singular"
             raise SingularMatrixError(str(err)) from err
         d = self._lu.U.diagonal()
@@ -119,10 +120,11 @@ def factorize(A: sp.spmatrix, backend: str | None = None) -> Factorization:
 
 
 def smallest_eigenpairs(A: sp.spmatrix, k: int = 6, sigma: float | None = None):
-    """The k eigenpairs of symmetric A nearest the shift (shift-invert Lanczos): the critical ones for stability.
+    """The k eigenpairs of symmetric A nearest the shift (shift-invert Lanczos): the critical ones for
+    stability.
 
-    The shift defaults to −1e-6·max|A_ij|, just below zero, so the shifted matrix stays regular at a singular A.
-    Small matrices (n ≤ 200) use a dense solver and return the k algebraically smallest.
+    The shift defaults to −1e-6·max|A_ij|, just below zero, so the shifted matrix stays regular at a singular
+    A. Small matrices (n ≤ 200) use a dense solver and return the k algebraically smallest.
     Returns (values (k,), vectors (n, k)), values ascending.
     """
     A = sp.csc_matrix(A)

@@ -1,7 +1,7 @@
 """Isotropic St. Venant–Kirchhoff material in plane stress.
 
-Units: E in MPa (N/mm²), ν dimensionless. The Lamé-like constants are the plane-stress ones, so that a plate bent
-to curvature κ stores ``D κ²/2`` per unit area with ``D = E t³ / (12 (1 − ν²))``.
+Units: E in MPa (N/mm²), ν dimensionless. The Lamé-like constants are the plane-stress ones, so that a plate
+bent to curvature κ stores ``D κ²/2`` per unit area with ``D = E t³ / (12 (1 − ν²))``.
 """
 
 from __future__ import annotations

@@ -37,8 +37,14 @@ def grid(nu: int, nv: int, pattern: str = "right") -> tuple[NDArray[np.float64],
     if pattern == "crossed":
         centre = len(uv) + np.arange(len(a))
         uv = np.vstack([uv, np.column_stack([(i + 0.5) / nu, (j + 0.5) / nv])])
-        faces = np.concatenate([np.stack([a, b, centre], 1), np.stack([b, c, centre], 1),
-                                np.stack([c, d, centre], 1), np.stack([d, a, centre], 1)])
+        faces = np.concatenate(
+            [
+                np.stack([a, b, centre], 1),
+                np.stack([b, c, centre], 1),
+                np.stack([c, d, centre], 1),
+                np.stack([d, a, centre], 1),
+            ]
+        )
         return uv, faces
     right = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
     left = np.concatenate([np.stack([a, b, d], 1), np.stack([b, c, d], 1)])
@@ -56,12 +62,20 @@ def rectangle(length: float, width: float, nx: int, ny: int, pattern: str = "rig
     return np.column_stack([length * uv[:, 0], width * uv[:, 1], np.zeros(len(uv))]), faces
 
 
-def annulus(r_inner: float, r_outer: float, n_radial: int, n_around: int, angle: float = 2 * np.pi,
-            pattern: str = "right", slit: bool = True):
+def annulus(
+    r_inner: float,
+    r_outer: float,
+    n_radial: int,
+    n_around: int,
+    angle: float = 2 * np.pi,
+    pattern: str = "right",
+    slit: bool = True,
+):
     """Flat annular sector in the xy-plane: radius from r_inner to r_outer, polar angle from 0 to ``angle``.
 
-    With ``angle = 2π`` and ``slit=True`` the two radial edges at θ = 0 and θ = 2π are distinct (a slit annulus);
-    ``slit=False`` merges them into a closed ring. u runs around (n_around quads), v radially (n_radial quads).
+    With ``angle = 2π`` and ``slit=True`` the two radial edges at θ = 0 and θ = 2π are distinct (a slit
+    annulus); ``slit=False`` merges them into a closed ring. u runs around (n_around quads), v radially
+    (n_radial quads).
     """
     uv, faces = grid(n_around, n_radial, pattern)
     th, r = angle * uv[:, 0], r_inner + (r_outer - r_inner) * uv[:, 1]
@@ -80,12 +94,21 @@ def annulus(r_inner: float, r_outer: float, n_radial: int, n_around: int, angle:
     return X, faces
 
 
-def cylinder_patch(radius: float, length: float, angle: float, n_around: int, n_axial: int,
-                   pattern: str = "right", angle_start: float | None = None):
-    """Part of a circular cylinder about the y axis: x = R sin φ, z = R cos φ, y ∈ [0, length], φ over ``angle``.
+def cylinder_patch(
+    radius: float,
+    length: float,
+    angle: float,
+    n_around: int,
+    n_axial: int,
+    pattern: str = "right",
+    angle_start: float | None = None,
+):
+    """Part of a circular cylinder about the y axis: x = R sin φ, z = R cos φ, y ∈ [0, length], φ over
+    ``angle``.
 
-    φ runs from ``angle_start`` (default −angle/2, so the patch is centred on the +z crest) over ``angle``; faces are
-    oriented with the outward normal. u runs around (n_around quads), v along the axis (n_axial quads).
+    φ runs from ``angle_start`` (default −angle/2, so the patch is centred on the +z crest) over ``angle``;
+    faces are oriented with the outward normal. u runs around (n_around quads), v along the axis (n_axial
+    quads).
     """
     uv, faces = grid(n_around, n_axial, pattern)
     start = -0.5 * angle if angle_start is None else angle_start

@@ -1,21 +1,21 @@
 """A shell with supports, loads and rigid bodies, reduced to its unknowns.
 
-Full state ``z = [x (n_points, 3).ravel(), θ (ne,)]``: mesh vertices, then ghost points (one per clamped edge, a
-point above the edge midpoint whose direction from the edge is the clamped director), then the edge director
+Full state ``z = [x (n_points, 3).ravel(), θ (ne,)]``: mesh vertices, then ghost points (one per clamped edge,
+a point above the edge midpoint whose direction from the edge is the clamped director), then the edge director
 angles. The reduced unknowns are
 
     q = [free components of z − z_rest (n_free) | free DOFs of each rigid body]
 
-and ``z(q, λ)``: free components from q, fixed ones at rest + λ·(prescribed displacement), attached points through
-their body's map (exact chain rule, including the ``gᵀ ∂²x/∂p²`` term). No Lagrange multipliers: the reduced
-Hessian's inertia is the stability verdict.
+and ``z(q, λ)``: free components from q, fixed ones at rest + λ·(prescribed displacement), attached points
+through their body's map (exact chain rule, including the ``gᵀ ∂²x/∂p²`` term). No Lagrange multipliers: the
+reduced Hessian's inertia is the stability verdict.
 
 Total potential ``Π(q, λ) = U_S + U_B − λ W(q)`` with W the work of all loads (each load is a term ∝ λ).
 
-What "clamped" means here: the edge's vertices do not move (or move with the body) *and* the edge's director is
-prescribed: it points from the edge towards its ghost point, which is fixed (or carried by the body). The face next
-to the edge then pays bending energy when it rotates about the edge, as a Kirchhoff plate at a built-in edge does.
-Only boundary edges can be clamped. An unclamped boundary edge is a free hinge.
+What "clamped" means here: the edge's vertices do not move (or move with the body) *and* the edge's director
+is prescribed: it points from the edge towards its ghost point, which is fixed (or carried by the body). The
+face next to the edge then pays bending energy when it rotates about the edge, as a Kirchhoff plate at a
+built-in edge does. Only boundary edges can be clamped. An unclamped boundary edge is a free hinge.
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ _AXES = {"x": 0, "y": 1, "z": 2}
 
 @dataclass
 class State:
-    """A point in (unknowns, load factor): reduced unknowns ``q``, load factor ``lam``, rigid-body references."""
+    """A point in (unknowns, load factor): reduced unknowns ``q``, load factor ``lam``, rigid-body
+    references."""
 
     q: NDArray[np.float64]
     lam: float = 0.0
@@ -55,6 +56,7 @@ class Evaluation:
     force_scale: float
     hessian: sp.csr_matrix | None = None
     dr_dlam: NDArray[np.float64] | None = None
+    roundoff: float = 0.0  # estimate of the residual's round-off level, ε·max|H|·max|z|·√n (with the Hessian)
 
 
 def _components(components: str | ArrayLike) -> list[int]:
@@ -66,8 +68,8 @@ def _components(components: str | ArrayLike) -> list[int]:
 class Model:
     """Supports, loads and rigid bodies on a :class:`Shell`.
 
-    All set-up methods return ``self`` (they can be chained) and check their input; vertex indices refer to the
-    shell's mesh.
+    All set-up methods return ``self`` (they can be chained) and check their input; vertex indices refer to
+    the shell's mesh.
     """
 
     def __init__(self, shell: Shell) -> None:
@@ -88,7 +90,9 @@ class Model:
         v = np.atleast_1d(np.asarray(vertices))
         if v.dtype == bool:
             if len(v) != self.shell.n_vertices:
-                raise ValueError(f"{what}: boolean mask has {len(v)} entries, mesh has {self.shell.n_vertices}")
+                raise ValueError(
+                    f"{what}: boolean mask has {len(v)} entries, mesh has {self.shell.n_vertices}"
+                )
             v = np.flatnonzero(v)
         if not np.issubdtype(v.dtype, np.integer):
             raise ValueError(f"{what}: vertex indices must be integers")
@@ -119,9 +123,11 @@ class Model:
         self._changed()
         return self
 
-    def prescribe_displacement(self, vertices: ArrayLike, displacement: ArrayLike,
-                               components: str | ArrayLike = "xyz") -> Model:
-        """Prescribe x = X + λ·d on the given components; d (3,) for all vertices or (k, 3) per vertex [mm]."""
+    def prescribe_displacement(
+        self, vertices: ArrayLike, displacement: ArrayLike, components: str | ArrayLike = "xyz"
+    ) -> Model:
+        """Prescribe x = X + λ·d on the given components; d (3,) for all vertices or (k, 3) per vertex
+        [mm]."""
         v = self._vertices(vertices, "prescribe_displacement")
         d = np.broadcast_to(np.asarray(displacement, float), (len(v), 3))
         for c in _components(components):
@@ -133,11 +139,23 @@ class Model:
     def clamp(self, vertices: ArrayLike | None = None, edges: ArrayLike | None = None) -> Model:
         """Clamp boundary edges: fix their vertices and their directors (see module docstring).
 
-        Give ``edges`` as vertex pairs (k, 2), or ``vertices``: every boundary edge between two of them is clamped.
+        Give ``edges`` as vertex pairs (k, 2), or ``vertices``: every boundary edge between two of them is
+        clamped.
         """
         e = self._clamp_edges(edges, vertices, "clamp")
         self._fixed[np.unique(self.shell.topology.edges[e])] = True
         self._clamped_edges.extend(e.tolist())
+        self._changed()
+        return self
+
+    def fix_directors(self, vertices: ArrayLike | None = None, edges: ArrayLike | None = None) -> Model:
+        """Hold the directors of boundary edges, without fixing their vertices.
+
+        The director points from the edge towards a fixed ghost point above it (along the rest normal),
+        projected perpendicular to the current edge. On a symmetry plane containing the edge (vertices kept in
+        the plane with :meth:`fix`), this is the symmetry condition: the director stays in the plane.
+        """
+        self._clamped_edges.extend(self._clamp_edges(edges, vertices, "fix_directors").tolist())
         self._changed()
         return self
 
@@ -146,8 +164,10 @@ class Model:
         e = self._edges(edges, vertices, what)
         interior = e[top.edge_faces[e, 1] >= 0]
         if len(interior):
-            raise ValueError(f"{what}: edges {top.edges[interior][:5].tolist()} are interior; only boundary edges "
-                             "can be clamped")
+            raise ValueError(
+                f"{what}: edges {top.edges[interior][:5].tolist()} are interior; only boundary edges "
+                "can be clamped"
+            )
         if len(e) == 0:
             raise ValueError(f"{what}: no boundary edge found to clamp")
         return e
@@ -160,14 +180,17 @@ class Model:
         self._changed()
         return self
 
-    def add_edge_load(self, load: ArrayLike, vertices: ArrayLike | None = None,
-                      edges: ArrayLike | None = None) -> Model:
-        """Dead line load [N/mm] (3,) per unit rest length on edges (pairs) or the boundary edges within vertices."""
+    def add_edge_load(
+        self, load: ArrayLike, vertices: ArrayLike | None = None, edges: ArrayLike | None = None
+    ) -> Model:
+        """Dead line load [N/mm] (3,) per unit rest length on edges (pairs) or the boundary edges within
+        vertices."""
         e = self._edges(edges, vertices, "add_edge_load")
         if len(e) == 0:
             raise ValueError("add_edge_load: no edge found")
-        self._force += edge_load_forces(self.shell.rest_positions, self.shell.topology.edges[e],
-                                        np.asarray(load, float).reshape(3))
+        self._force += edge_load_forces(
+            self.shell.rest_positions, self.shell.topology.edges[e], np.asarray(load, float).reshape(3)
+        )
         self._changed()
         return self
 
@@ -189,8 +212,8 @@ class Model:
 
     # ------------------------------------------------------------------ rigid bodies
     def attach(self, body: _Body, vertices: ArrayLike, clamp: bool = False) -> _Body:
-        """Attach vertices to a rigid body: pinned (positions follow the body) or clamped (also the directors of
-        the boundary edges between them). Returns the body, for its loads and DOF settings."""
+        """Attach vertices to a rigid body: pinned (positions follow the body) or clamped (also the directors
+        of the boundary edges between them). Returns the body, for its loads and DOF settings."""
         v = np.unique(self._vertices(vertices, "attach"))
         if len(v) == 0:
             raise ValueError("attach: no vertices given")
@@ -243,7 +266,7 @@ class Model:
 
     def edge_angles(self, state: State) -> NDArray[np.float64]:
         """(ne,) edge director angles [rad]."""
-        return self.reduction.full(state)[-self.shell.n_edges:]
+        return self.reduction.full(state)[-self.shell.n_edges :]
 
     def body_dofs(self, state: State, body: _Body) -> NDArray[np.float64]:
         """All DOFs of a body (free, fixed and prescribed) at the state; planar: (u1, u2, ψ)."""
@@ -308,8 +331,9 @@ class _Reduction:
         for b, verts in enumerate(model._body_vertices):
             clash = verts[np.any(model._fixed[verts], axis=1)]
             if len(clash):
-                raise ValueError(f"vertices {clash[:5].tolist()} are both fixed and attached to "
-                                 f"{model.bodies[b].name}")
+                raise ValueError(
+                    f"vertices {clash[:5].tolist()} are both fixed and attached to {model.bodies[b].name}"
+                )
             attached_to[verts] = b
             attached_to[ghost_of_group[1 + b]] = b
         att_dof = np.repeat(attached_to, 3)
@@ -385,7 +409,9 @@ class _Reduction:
             Et = E[touch]
             ec, es = exp_col[Et], exp_src[Et]  # (k, 21, 6)
             k = len(touch)
-            base = (touch[:, None, None] * 441 + np.arange(21)[None, :, None] * 21 + np.arange(21)[None, None, :])
+            base = (
+                touch[:, None, None] * 441 + np.arange(21)[None, :, None] * 21 + np.arange(21)[None, None, :]
+            )
             rc = ec[:, :, None, :, None]
             cc = ec[:, None, :, None, :]
             valid = (rc >= 0) & (cc >= 0)
@@ -410,19 +436,19 @@ class _Reduction:
         self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.pattern_rows, minlength=nq))])
         self.nnz = len(uniq)
         o = 0
-        self.ff_src, self.ff_pos = ff_src, inv[o:o + len(ff_src)]
+        self.ff_src, self.ff_pos = ff_src, inv[o : o + len(ff_src)]
         o += len(ff_src)
         if len(touch):
             n_at = len(at_src)
             self.at_src, self.at_rs, self.at_cs = at_src, at_rs, at_cs
-            self.at_pos = inv[o:o + n_at]
+            self.at_pos = inv[o : o + n_at]
             o += n_at
         else:
             self.at_src = self.at_rs = self.at_cs = self.at_pos = np.zeros(0, np.int64)
         self.bb_pos = []
         for bc in self.body_cols:
             c = bc[bc >= 0]
-            self.bb_pos.append(inv[o:o + len(c) ** 2])
+            self.bb_pos.append(inv[o : o + len(c) ** 2])
             o += len(c) ** 2
 
     # ------------------------------------------------------------------ maps
@@ -541,7 +567,7 @@ class _Reduction:
             X = self.body_points[b]
             J = body.jacobian(p, X, ref).reshape(-1, body.n_dofs)  # (3k, nd)
             k3 = J.shape[0]
-            coef[row0:row0 + k3, : body.n_dofs] = J
+            coef[row0 : row0 + k3, : body.n_dofs] = J
             row0 += k3
             dofs = (3 * pts[:, None] + np.arange(3)).ravel()
             g_att = g_z[dofs]
@@ -577,12 +603,19 @@ class _Reduction:
             hflat = h_e.reshape(-1)
             data = np.bincount(self.ff_pos, hflat[self.ff_src], minlength=self.nnz)
             if len(self.at_src):
-                data += np.bincount(self.at_pos, hflat[self.at_src] * coeftab[self.at_rs] * coeftab[self.at_cs],
-                                    minlength=self.nnz)
+                data += np.bincount(
+                    self.at_pos,
+                    hflat[self.at_src] * coeftab[self.at_rs] * coeftab[self.at_cs],
+                    minlength=self.nnz,
+                )
             for pos, blk in zip(self.bb_pos, bb_blocks, strict=True):
                 data += np.bincount(pos, blk, minlength=self.nnz)
             if hessian:
                 ev.hessian = sp.csr_matrix((data, self.pattern_cols, self.indptr), shape=(self.n_q, self.n_q))
+            eps = np.finfo(float).eps
+            ev.roundoff = (
+                10.0 * eps * float(np.abs(data).max(initial=0.0)) * float(np.abs(z).max()) * np.sqrt(self.n_q)
+            )
         if dr_dlam:
             # ∂r/∂λ = Tᵀ H_z ż + (second-derivative terms of prescribed body DOFs) + Tᵀ ∂g_z/∂λ
             hz = np.einsum("eij,ej->ei", h_e, zdot[self.E])
@@ -592,7 +625,7 @@ class _Reduction:
             row0 = 0
             for b, body in enumerate(self.bodies):
                 k3 = 3 * len(self.body_att[b])
-                J = coef[row0:row0 + k3, : body.n_dofs]
+                J = coef[row0 : row0 + k3, : body.n_dofs]
                 row0 += k3
                 dofs = (3 * self.body_att[b][:, None] + np.arange(3)).ravel()
                 cols = self.body_cols[b]
@@ -605,8 +638,14 @@ class _Reduction:
         x = self.positions(state)
         c = x.mean(axis=0)
         modes = np.zeros((6, self.N))
-        names = ["translation along x", "translation along y", "translation along z",
-                 "rotation about x", "rotation about y", "rotation about z"]
+        names = [
+            "translation along x",
+            "translation along y",
+            "translation along z",
+            "rotation about x",
+            "rotation about y",
+            "rotation about z",
+        ]
         for k in range(3):
             modes[k, : 3 * self.n_points] = np.tile(np.eye(3)[k], self.n_points)
             w = np.eye(3)[k]
@@ -615,7 +654,9 @@ class _Reduction:
         for b, body in enumerate(self.bodies):
             pts = self.body_att[b]
             dofs = (3 * pts[:, None] + np.arange(3)).ravel()
-            J = body.jacobian(self.body_p(state, b), self.body_points[b], state.refs[b]).reshape(-1, body.n_dofs)
+            J = body.jacobian(self.body_p(state, b), self.body_points[b], state.refs[b]).reshape(
+                -1, body.n_dofs
+            )
             J = J[:, self.body_cols[b] >= 0]
             M = modes[:, dofs].T
             if J.shape[1]:

@@ -1,15 +1,16 @@
 """Newton's method on the reduced unknowns with the exact Hessian, at a fixed load factor.
 
-State machine (one :class:`NewtonState` per iteration): evaluate (Π, r, H) at q → test convergence → factorise H →
-step d = −H⁻¹ r → line search → next q. Two globalisations:
+State machine (one :class:`NewtonState` per iteration): evaluate (Π, r, H) at q → test convergence → factorise
+H → step d = −H⁻¹ r → line search → next q. Two globalisations:
 
 * ``merit="energy"`` (default): if d descends Π (rᵀd < 0), backtrack on Π (Armijo) — near a minimum the energy
-  differences drown in round-off, so a step that reduces ‖r‖ is accepted as well; otherwise (indefinite H, d not a
-  descent direction) backtrack on ‖r‖.
-* ``merit="residual"``: always backtrack on ½‖r‖² (for which the Newton step is always a descent direction, since
-  ∇(½‖r‖²)·d = −‖r‖²), so the iteration also converges to unstable equilibria.
+  differences drown in round-off, so a step that reduces ‖r‖ is accepted as well; otherwise (indefinite H, d
+  not a descent direction) backtrack on ‖r‖.
+* ``merit="residual"``: always backtrack on ½‖r‖² (for which the Newton step is always a descent direction,
+  since ∇(½‖r‖²)·d = −‖r‖²), so the iteration also converges to unstable equilibria.
 
-Convergence needs both ``‖r‖ ≤ rtol·f_ref + atol`` and ``‖Δq‖ ≤ step_tol·(1 + ‖q‖)`` for the last step, with the
+Convergence needs both ``‖r‖ ≤ rtol·f_ref + atol + ε_r`` (ε_r: the residual's round-off level, see
+:class:`~.model.Evaluation`) and ``‖Δq‖ ≤ step_tol·(1 + ‖q‖)`` for the last step, with the
 force scale ``f_ref = max(|λ|·‖∂r/∂λ‖ (loads), ‖Σ_e |g_e|‖ (internal forces))``. Failure raises
 :class:`NewtonDidNotConverge` with the history and the reason.
 """
@@ -58,7 +59,9 @@ class NewtonDidNotConverge(RuntimeError):  # noqa: N818  (the name says what hap
 
     def __init__(self, reason: str, history: NewtonHistory, state: State, message: str = "") -> None:
         self.reason, self.history, self.state = reason, history, state
-        super().__init__(f"Newton did not converge ({reason}){': ' + message if message else ''}\n{history.table()}")
+        super().__init__(
+            f"Newton did not converge ({reason}){': ' + message if message else ''}\n{history.table()}"
+        )
 
 
 @dataclass
@@ -75,11 +78,12 @@ class NewtonResult:
 
 
 def _tolerance(model: Model, ev: Evaluation, lam: float, opts: NewtonOptions, load_norm: float) -> float:
-    return opts.rtol * max(abs(lam) * load_norm, ev.force_scale) + opts.atol
+    return opts.rtol * max(abs(lam) * load_norm, ev.force_scale) + opts.atol + ev.roundoff
 
 
-def newton(model: Model, state: State, options: NewtonOptions | None = None, backend: str | None = None
-           ) -> NewtonResult:
+def newton(
+    model: Model, state: State, options: NewtonOptions | None = None, backend: str | None = None
+) -> NewtonResult:
     """Solve r(q, λ) = 0 for q at the state's λ, from the state's q. Never raises: see ``.converged``."""
     opts = options or NewtonOptions()
     hist = NewtonHistory()
@@ -136,8 +140,15 @@ def _line_search(model: Model, st: State, ev: Evaluation, d: np.ndarray, opts: N
     return alpha, None, None
 
 
-def solve(model: Model, lam: float = 1.0, state: State | None = None, options: NewtonOptions | None = None,
-          n_steps: int = 1, check_supports: bool = True, backend: str | None = None) -> NewtonResult:
+def solve(
+    model: Model,
+    lam: float = 1.0,
+    state: State | None = None,
+    options: NewtonOptions | None = None,
+    n_steps: int = 1,
+    check_supports: bool = True,
+    backend: str | None = None,
+) -> NewtonResult:
     """Static equilibrium at load factor ``lam`` by Newton, in ``n_steps`` equal load increments.
 
     Checks the supports first (rigid-body modes make the problem singular) and raises

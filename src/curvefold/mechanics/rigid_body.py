@@ -1,17 +1,17 @@
 """Rigid bodies (handles) that mesh vertices can be attached to.
 
-A body maps its degrees of freedom ``p`` to the positions of the points attached to it; the model eliminates the
-attached vertices, so the body's free DOFs become unknowns of the reduced problem. Points are given by their rest
-positions ``X`` [mm]; ``c`` is the body's reference point (rest position).
+A body maps its degrees of freedom ``p`` to the positions of the points attached to it; the model eliminates
+the attached vertices, so the body's free DOFs become unknowns of the reduced problem. Points are given by
+their rest positions ``X`` [mm]; ``c`` is the body's reference point (rest position).
 
 * :class:`PlanarRigidBody` — 3 DOFs ``p = (u1, u2, ψ)``: rotation ψ [rad] about a fixed axis direction ``a``
   through the moving reference point and translations ``u1, u2`` [mm] in the plane normal to ``a``:
-  ``x = c + u1 e1 + u2 e2 + R_a(ψ)(X − c)``. Angles add up, so ψ can run to 2π and beyond; a moment ``M`` about ``a``
-  has the conservative potential ``−M ψ``.
-* :class:`RigidBody` — 6 DOFs ``p = (u, ω)``: ``x = c + u + R(ω) R_ref (X − c)``, ``ω`` an incremental rotation
-  vector [rad] on top of a reference rotation ``R_ref`` that the solvers update after every converged step
-  (:meth:`~curvefold.mechanics.model.Model.commit`), so the rotation vector stays small while the total rotation
-  is unlimited.
+  ``x = c + u1 e1 + u2 e2 + R_a(ψ)(X − c)``. Angles add up, so ψ can run to 2π and beyond; a moment ``M``
+  about ``a`` has the conservative potential ``−M ψ``.
+* :class:`RigidBody` — 6 DOFs ``p = (u, ω)``: ``x = c + u + R(ω) R_ref (X − c)``, ``ω`` an incremental
+  rotation vector [rad] on top of a reference rotation ``R_ref`` that the solvers update after every converged
+  step (:meth:`~curvefold.mechanics.model.Model.commit`), so the rotation vector stays small while the total
+  rotation is unlimited.
 """
 
 from __future__ import annotations
@@ -63,7 +63,8 @@ class _Body:
         return out
 
     def fix(self, dofs="all") -> _Body:
-        """Fix DOFs (names from ``dof_names`` or indices; ``"all"`` for every one) at their reference value."""
+        """Fix DOFs (names from ``dof_names`` or indices; ``"all"`` for every one) at their reference
+        value."""
         idx = range(self.n_dofs) if dofs == "all" else self._dof_index(dofs)
         for i in idx:
             self.status[i] = FIXED
@@ -105,7 +106,8 @@ class _Body:
         return np.asarray(self._compiled["jac"](jnp.asarray(p), jnp.asarray(X), ref))
 
     def weighted_hessian(self, p, X, W, ref) -> np.ndarray:
-        """(n_dofs, n_dofs) Σ_i W_i · ∂²x_i/∂p² for weights W (k, 3): the term gᵀ ∂²x/∂p² of the chain rule."""
+        """(n_dofs, n_dofs) Σ_i W_i · ∂²x_i/∂p² for weights W (k, 3): the term gᵀ ∂²x/∂p² of the chain
+        rule."""
         return np.asarray(self._compiled["hess_w"](jnp.asarray(p), jnp.asarray(X), jnp.asarray(W), ref))
 
     def commit(self, p, ref):

@@ -1,4 +1,5 @@
-"""The shell: a triangle mesh with thickness, material and a rest state; its energy as a function of the state.
+"""The shell: a triangle mesh with thickness, material and a rest state; its energy as a function of the
+state.
 
 State of the bare shell: positions ``x`` (n, 3) [mm] and one director angle per edge ``theta`` (ne,) [rad]
 (see :mod:`curvefold.mechanics.forms`). Supports, loads and rigid bodies live in :class:`~.model.Model`.
@@ -73,7 +74,8 @@ class Shell:
     faces: (m, 3) vertex indices, consistently oriented.
     thickness: t [mm], > 0.
     material: :class:`Material` (E [MPa], ν).
-    rest: ``"as_given"`` (stress-free in the given mesh, the default), ``"flat"`` (rest curvature b̄ = 0: a sheet cut
+    rest: ``"as_given"`` (stress-free in the given mesh, the default), ``"flat"`` (rest curvature b̄ = 0: a
+    sheet cut
         flat and forced into the given shape), or :class:`RestForms`.
     director: ``"sin"`` (unit midedge directors, default) or ``"tan"`` (Chen et al.'s tangent variant).
     """
@@ -105,9 +107,13 @@ class Shell:
         self.director = director
         self._check_geometry()
         top = self.topology
-        opp = np.where(top.opposite_vertex >= 0, top.opposite_vertex, top.faces)  # any finite point on a free edge
+        opp = np.where(
+            top.opposite_vertex >= 0, top.opposite_vertex, top.faces
+        )  # any finite point on a free edge
         kind = np.where(top.opposite_vertex >= 0, INTERIOR, FREE)
-        self.stencil = Stencil(np.concatenate([top.faces, opp], axis=1), top.face_edges, top.face_edge_sign, kind)
+        self.stencil = Stencil(
+            np.concatenate([top.faces, opp], axis=1), top.face_edges, top.face_edge_sign, kind
+        )
         self.rest_mode = rest if isinstance(rest, str) else "given"
         self._set_rest(rest)
 
@@ -154,8 +160,13 @@ class Shell:
         m = len(F)
         a1, a2 = X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]]
         abar_mesh = np.stack(
-            [np.einsum("ij,ij->i", a1, a1), np.einsum("ij,ij->i", a1, a2),
-             np.einsum("ij,ij->i", a1, a2), np.einsum("ij,ij->i", a2, a2)], axis=1
+            [
+                np.einsum("ij,ij->i", a1, a1),
+                np.einsum("ij,ij->i", a1, a2),
+                np.einsum("ij,ij->i", a1, a2),
+                np.einsum("ij,ij->i", a2, a2),
+            ],
+            axis=1,
         ).reshape(m, 2, 2)
         if isinstance(rest, RestForms):
             abar = np.asarray(rest.abar, dtype=float).reshape(m, 2, 2)
@@ -178,8 +189,15 @@ class Shell:
         st = self.stencil if stencil is None else stencil
         m = self.n_faces
         return np.concatenate(
-            [st.sign, st.kind.astype(float), self.abar.reshape(m, 4), np.linalg.inv(self.abar).reshape(m, 4),
-             self.bbar.reshape(m, 4), self.rest_area[:, None]], axis=1
+            [
+                st.sign,
+                st.kind.astype(float),
+                self.abar.reshape(m, 4),
+                np.linalg.inv(self.abar).reshape(m, 4),
+                self.bbar.reshape(m, 4),
+                self.rest_area[:, None],
+            ],
+            axis=1,
         )
 
     def with_stencil_kinds(self, edges: NDArray[np.int64], ghosts: NDArray[np.int64]) -> Stencil:
@@ -206,9 +224,11 @@ class Shell:
         P = np.concatenate([self.stencil.sign, self.stencil.kind.astype(float)], axis=1)
         return np.asarray(element.kernels(self.director)["second_forms"](u, P))
 
-    def face_energies(self, x: ArrayLike, theta: ArrayLike | None = None, stencil: Stencil | None = None
-                      ) -> FaceEnergies:
-        """Per-face stretching and bending energies at positions x (n, 3) and edge angles theta (default 0)."""
+    def face_energies(
+        self, x: ArrayLike, theta: ArrayLike | None = None, stencil: Stencil | None = None
+    ) -> FaceEnergies:
+        """Per-face stretching and bending energies at positions x (n, 3) and edge angles theta (default
+        0)."""
         x = np.asarray(x, dtype=float)
         theta = np.zeros(self.n_edges) if theta is None else np.asarray(theta, dtype=float)
         u = self.element_unknowns(x, theta, stencil)

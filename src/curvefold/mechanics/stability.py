@@ -1,7 +1,7 @@
 """Stability of an equilibrium: inertia of the reduced Hessian and, on request, its critical eigenpairs.
 
-With supports and rigid bodies eliminated (no multipliers), an equilibrium is stable when the reduced Hessian is
-positive definite; the number of negative eigenvalues is the number of unstable directions.
+With supports and rigid bodies eliminated (no multipliers), an equilibrium is stable when the reduced Hessian
+is positive definite; the number of negative eigenvalues is the number of unstable directions.
 """
 
 from __future__ import annotations
@@ -31,7 +31,9 @@ class StabilityReport:
         return self.inertia.negative
 
 
-def stability(model: Model, state: State, n_eigenpairs: int = 0, backend: str | None = None) -> StabilityReport:
+def stability(
+    model: Model, state: State, n_eigenpairs: int = 0, backend: str | None = None
+) -> StabilityReport:
     """Inertia of the reduced Hessian at ``state``; with ``n_eigenpairs`` > 0 also the eigenpairs nearest zero
     (shift-invert Lanczos, shift just below zero), eigenvalues ascending, eigenvectors in reduced unknowns."""
     H = model.evaluate(state, hessian=True).hessian

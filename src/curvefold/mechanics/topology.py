@@ -4,11 +4,12 @@ Conventions (used by the bending stencil):
 
 * face ``f = (v0, v1, v2)``; its edge ``i`` is the edge *opposite* vertex ``v_i``, running from ``v_{i+1}`` to
   ``v_{i+2}`` (indices mod 3) in the face's orientation;
-* every edge has a canonical direction, from its smaller to its larger vertex index; ``face_edge_sign[f, i]`` is +1
-  when face ``f`` runs along edge ``i`` in that direction and −1 otherwise. On a consistently oriented mesh the two
-  faces of an interior edge have opposite signs, which is what makes one director angle per edge well defined;
-* ``opposite_vertex[f, i]`` is the vertex of the neighbouring face across edge ``i`` that is not on the edge, or −1
-  on a boundary edge.
+* every edge has a canonical direction, from its smaller to its larger vertex index; ``face_edge_sign[f, i]``
+  is +1 when face ``f`` runs along edge ``i`` in that direction and −1 otherwise. On a consistently oriented
+  mesh the two faces of an interior edge have opposite signs, which is what makes one director angle per edge
+  well defined;
+* ``opposite_vertex[f, i]`` is the vertex of the neighbouring face across edge ``i`` that is not on the edge,
+  or −1 on a boundary edge.
 """
 
 from __future__ import annotations
@@ -85,9 +86,9 @@ class Topology:
 def build_topology(faces: ArrayLike, n_vertices: int) -> Topology:
     """Build and check the topology of a triangle mesh.
 
-    Raises ValueError for faces referring to missing vertices, repeated vertices in a face, edges shared by more
-    than two faces, inconsistently oriented neighbours, and non-manifold vertices (a vertex whose faces do not form
-    one fan).
+    Raises ValueError for faces referring to missing vertices, repeated vertices in a face, edges shared by
+    more than two faces, inconsistently oriented neighbours, and non-manifold vertices (a vertex whose faces
+    do not form one fan).
     """
     faces = np.asarray(faces)
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
@@ -114,7 +115,9 @@ def build_topology(faces: ArrayLike, n_vertices: int) -> Topology:
     uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
     if np.any(counts > 2):
         k = uniq[np.flatnonzero(counts > 2)[0]]
-        raise ValueError(f"non-manifold edge ({k // n_vertices}, {k % n_vertices}) is shared by more than two faces")
+        raise ValueError(
+            f"non-manifold edge ({k // n_vertices}, {k % n_vertices}) is shared by more than two faces"
+        )
     edges = np.stack([uniq // n_vertices, uniq % n_vertices], axis=1)
     face_edges = inverse.reshape(m, 3)
     sign = np.where(start < end, 1.0, -1.0)

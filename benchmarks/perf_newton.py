@@ -1,0 +1,177 @@
+"""Cost of one Newton iteration, by part, on square plates from ~1k to ~100k unknowns.
+
+A square plate (side 100 mm, t = 1, E = 1500, ν = 0.4) clamped on one edge, under a transverse edge load on
+the opposite edge, evaluated at a deformed state (one load step solved first). Per iteration: element
+energies, element gradients + Hessians (JAX), assembly into the reduced CSR matrix, factorisation, solve; then
+the ratio of one full iteration (evaluation with Hessian + factorisation + solve + one line-search evaluation)
+to one factorisation. Peak memory is the process's maximum resident set size. JAX compile time is measured
+once, in a fresh process with the persistent compilation cache off.
+
+    .venv/bin/python benchmarks/perf_newton.py [--sizes 13,29,58,92,130] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from _common import markdown_table, write_section
+
+
+def compile_times() -> dict[str, float]:
+    """First-call (trace + compile) time of each element kernel, in a fresh process without the cache."""
+    code = r"""
+import time, numpy as np
+from curvefold.mechanics import element, meshes, Shell
+V, F = meshes.rectangle(1.0, 1.0, 4, 4)
+sh = Shell(V, F, 0.1)
+u = sh.element_unknowns(V, np.zeros(sh.n_edges)); P = sh.params()
+for k in ("energies", "grad", "grad_hess"):
+    t = time.perf_counter(); element.evaluate(k, u, P, 0.1, 1.0, 1.0); print(k, time.perf_counter() - t)
+"""
+    env = dict(os.environ, CURVEFOLD_JAX_CACHE="0")
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout
+    return {line.split()[0]: float(line.split()[1]) for line in out.strip().splitlines()}
+
+
+def plate(n: int):
+    from curvefold.mechanics import Material, Model, Shell, meshes
+
+    V, F = meshes.rectangle(100.0, 100.0, n, n)
+    model = Model(Shell(V, F, 1.0, Material(1500.0, 0.4)))
+    model.clamp(vertices=np.flatnonzero(np.isclose(V[:, 0], 0.0)))
+    model.add_edge_load([0.0, 0.0, 0.05], vertices=np.flatnonzero(np.isclose(V[:, 0], 100.0)))
+    return model
+
+
+def measure(n: int, repeat: int) -> dict[str, float]:
+    from curvefold.mechanics import NewtonOptions, element, factorize, solve
+
+    model = plate(n)
+    t0 = time.perf_counter()
+    red = model.reduction
+    setup = time.perf_counter() - t0
+    st = solve(model, lam=1.0, options=NewtonOptions(max_iter=50)).state  # a deformed state
+    z = red.full(st)
+    u = z[red.E]
+    consts = model.shell._consts()
+    best: dict[str, float] = {}
+
+    def keep(key, t):
+        best[key] = min(best.get(key, np.inf), t)
+
+    for _ in range(repeat):
+        t = time.perf_counter()
+        element.evaluate("energies", u, red.params, *consts)
+        keep("energies", time.perf_counter() - t)
+        t = time.perf_counter()
+        element.evaluate("grad", u, red.params, *consts)
+        keep("gradients", time.perf_counter() - t)
+        t = time.perf_counter()
+        element.evaluate("grad_hess", u, red.params, *consts)
+        keep("grad_hess", time.perf_counter() - t)
+        t = time.perf_counter()
+        ev = model.evaluate(st, hessian=True)
+        keep("evaluate", time.perf_counter() - t)
+        t = time.perf_counter()
+        model.evaluate(st, hessian=False)
+        keep("line_search_eval", time.perf_counter() - t)
+        t = time.perf_counter()
+        fac = factorize(ev.hessian)
+        keep("factorize", time.perf_counter() - t)
+        t = time.perf_counter()
+        fac.solve(ev.residual)
+        keep("solve", time.perf_counter() - t)
+    best["assembly"] = best["evaluate"] - best["grad_hess"] - best["energies"]
+    best["iteration"] = best["evaluate"] + best["factorize"] + best["solve"] + best["line_search_eval"]
+    best["unknowns"] = model.n_unknowns
+    best["faces"] = model.shell.n_faces
+    best["nnz"] = ev.hessian.nnz
+    best["setup"] = setup
+    best["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="13,29,58,92,130", help="n for n × n quads")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    comp = compile_times()
+    print("JAX trace + compile (fresh process, no cache):", {k: f"{v:.2f} s" for k, v in comp.items()})
+    rows = []
+    for n in (int(s) for s in args.sizes.split(",")):
+        r = measure(n, args.repeat)
+        row = [
+            int(r["unknowns"]),
+            int(r["faces"]),
+            int(r["nnz"]),
+            r["energies"],
+            r["grad_hess"],
+            r["assembly"],
+            r["factorize"],
+            r["solve"],
+            r["iteration"],
+            f"{r['iteration'] / r['factorize']:.2f}",
+            f"{r['peak_rss_mb']:.0f}",
+        ]
+        rows.append(row)
+        print(
+            dict(
+                zip(
+                    [
+                        "unknowns",
+                        "faces",
+                        "nnz",
+                        "energies s",
+                        "grad+hess s",
+                        "assembly s",
+                        "factorize s",
+                        "solve s",
+                        "iteration s",
+                        "iter/fact",
+                        "peak RSS MB",
+                    ],
+                    row,
+                    strict=True,
+                )
+            ),
+            flush=True,
+        )
+    header = [
+        "unknowns",
+        "faces",
+        "nnz(H)",
+        "energies s",
+        "grad+Hess s",
+        "assembly s",
+        "factorise s",
+        "solve s",
+        "iteration s",
+        "iteration / factorisation",
+        "peak RSS MB",
+    ]
+    md = markdown_table(header, rows)
+    print(md)
+    write_section(
+        "perf",
+        "### Cost of a Newton iteration\n\n"
+        f"`benchmarks/perf_newton.py`, 2 cores, SuperLU (the pure-pip backend). One iteration = evaluation "
+        "with the Hessian (element energies, element gradients + Hessians, assembly and reduction), "
+        "factorisation, solve, and one line-search evaluation (energy + gradient). JAX trace + compile "
+        f"in a fresh process without the persistent cache: energies {comp['energies']:.1f} s, gradient "
+        f"{comp['grad']:.1f} s, gradient + Hessian {comp['grad_hess']:.1f} s (once per process with the "
+        f"cache: tracing only).\n\n{md}",
+    )
+
+
+if __name__ == "__main__":
+    main()
