@@ -1,0 +1,133 @@
+"""From a design to a mechanics model: the panel as a shell between two rigid handles.
+
+The paper's set-up is the default: the bottom handle is fixed, so the vertices of the bottom crease are
+pinned; the top handle is a rigid body attached along the top crease, driven by a prescribed rotation φ
+about the hinge axis (the line where the crease planes meet, oriented as the design says) with its two
+translations normal to the axis (y, z) free. The load factor λ is φ/φ_max.
+
+Measurements on a solved state (fold angle at each crease, handle pose) live here too, so that branches
+can be named by what the shell does, not by the order they were found in.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from curvefold.designs.design import Design
+from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, State
+
+__all__ = ["HingeModel", "build_hinge_model"]
+
+RestShape = Literal["designed", "flat"]
+
+
+@dataclass
+class HingeModel:
+    """A design's panel between its handles, ready to solve.
+
+    Attributes:
+        design: the design.
+        model: the mechanics model (λ = φ/φ_max).
+        handle: the driven top handle (PlanarRigidBody: dofs u1, u2 in the plane normal to the axis, ψ).
+        phi_max: rotation at λ = 1 [rad].
+        bottom, top: panel vertex indices on the bottom and top creases.
+        probes: ψ, u1, u2 of the handle, read at every path point.
+    """
+
+    design: Design
+    model: Model
+    handle: PlanarRigidBody
+    phi_max: float
+    bottom: np.ndarray
+    top: np.ndarray
+    probes: tuple[Probe, ...]
+
+    def phi(self, state: State) -> float:
+        """Driven-handle rotation [rad] about the hinge axis."""
+        return float(self.model.body_dofs(state, self.handle)[2])
+
+    def handle_translation(self, state: State) -> tuple[float, float]:
+        """The handle's (y, z) displacement of its axis point [mm] (u1, u2 in the body's plane)."""
+        p = self.model.body_dofs(state, self.handle)
+        offset = p[0] * self.handle.e1 + p[1] * self.handle.e2
+        return float(offset[1]), float(offset[2])
+
+    def fold_angles(self, state: State) -> dict[str, float]:
+        """Mean fold angle [rad] at each crease: between the panel faces along it and the handle surface."""
+        positions = self.model.positions(state)
+        faces = self.model.shell.faces
+        rotation = _body_rotation(self, state)
+        out = {}
+        flat = self.design.panel_mesh.vertices
+        for name, vertices, handle_rotation in (
+            (self.design.lower.name, self.bottom, np.eye(3)),
+            (self.design.upper.name, self.top, rotation),
+        ):
+            on = np.zeros(len(positions), dtype=bool)
+            on[vertices] = True
+            edge_faces = np.flatnonzero(on[faces].sum(axis=1) >= 2)
+            p = positions[faces[edge_faces]]
+            n_panel = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+            n_panel /= np.linalg.norm(n_panel, axis=1, keepdims=True)
+            centre = flat[faces[edge_faces]].mean(axis=1)
+            n_handle = self.design.surface.normal(centre) @ handle_rotation.T
+            cos = np.clip(np.sum(n_panel * n_handle, axis=1), -1.0, 1.0)
+            out[name] = float(np.mean(np.arccos(cos)))
+        return out
+
+
+def _body_rotation(hinge: HingeModel, state: State) -> np.ndarray:
+    axis = hinge.handle.axis
+    angle = hinge.phi(state)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+def build_hinge_model(
+    design: Design,
+    phi_max_deg: float = 120.0,
+    rest: RestShape = "designed",
+    attachment: Literal["pinned", "clamped"] = "pinned",
+) -> HingeModel:
+    """The paper's boundary conditions on `design` (see the module docstring).
+
+    Args:
+        phi_max_deg: the handle rotation at load factor 1 [deg].
+        rest: "designed" (stress-free as designed) or "flat" (cut flat and forced into the handles:
+            zero rest curvature, so the sheet is prestressed).
+        attachment: "pinned" (the creases are free hinges, as in the paper) or "clamped".
+    """
+    if rest not in ("designed", "flat"):
+        raise ValueError(f"rest must be 'designed' or 'flat', got {rest!r}")
+    if attachment not in ("pinned", "clamped"):
+        raise ValueError(f"attachment must be 'pinned' or 'clamped', got {attachment!r}")
+    mesh = design.panel_mesh
+    vertices = design.surface.to_3d(mesh.vertices)
+    material = Material(E=design.youngs_modulus, nu=design.poisson_ratio)
+    shell = Shell(
+        vertices,
+        mesh.faces,
+        thickness=design.thickness,
+        material=material,
+        rest="flat" if rest == "flat" else "as_given",
+    )
+    bottom = mesh.boundary_vertices(design.lower.name)
+    top = mesh.boundary_vertices(design.upper.name)
+    point, axis = design.hinge_axis
+    handle = PlanarRigidBody(axis, point, name="top_handle").prescribe_rotation(math.radians(phi_max_deg))
+    model = Model(shell)
+    if attachment == "clamped":
+        model.clamp(vertices=bottom)
+    else:
+        model.fix(bottom)
+    model.attach(handle, top, clamp=attachment == "clamped")
+    probes = (
+        Probe("psi", body=handle, dof="psi"),
+        Probe("u1", body=handle, dof="u1"),
+        Probe("u2", body=handle, dof="u2"),
+    )
+    return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes)
