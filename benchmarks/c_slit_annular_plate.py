@@ -20,7 +20,7 @@ from curvefold.mechanics import Material, Model, Probe, Shell, load_control, mes
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--mesh", default="10x80", help="radial x circumferential quads")
+    ap.add_argument("--mesh", default="16x128", help="radial x circumferential quads (Sze: 10x80)")
     ap.add_argument("--pattern", default="right", choices=meshes.PATTERNS)
     args = ap.parse_args()
     nr, nt = (int(s) for s in args.mesh.split("x"))

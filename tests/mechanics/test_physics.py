@@ -57,10 +57,8 @@ def _cylinder_bending_errors(max_area, radius, mat, t, seed):
     """
     V, F = irregular_rectangle(1.0, 1.0, max_area, seed=seed)
     shell = Shell(V, F, t, mat, rest="flat")
-    model = Model(shell).fix(np.arange(shell.n_vertices))
     x = np.column_stack([radius * np.sin(V[:, 0] / radius), V[:, 1], radius * (1 - np.cos(V[:, 0] / radius))])
-    # every vertex is fixed; put the cylinder into the values the fixed DOFs are held at
-    model.reduction.z_rest[: 3 * shell.n_vertices] = x.ravel()
+    model = Model(shell, positions=x).fix(np.arange(shell.n_vertices))  # every vertex held on the cylinder
     res = solve(model, lam=0.0)
     fe = model.face_energies(res.state)
     exact = 0.5 * mat.bending_stiffness(t) / radius**2
@@ -94,10 +92,23 @@ def test_free_second_curvature_gives_beam_energy():
     Vd = V.copy()
     Vd[:, 2] = 0.5 * (k1 * x**2 + k2 * y**2)
     shell = Shell(V, F, t, mat, rest="flat")
-    model = Model(shell).fix(np.arange(shell.n_vertices))
-    model.reduction.z_rest[: 3 * shell.n_vertices] = Vd.ravel()
+    model = Model(shell, positions=Vd).fix(np.arange(shell.n_vertices))
     res = solve(model, lam=0.0)
     Ub = model.face_energies(res.state).bending.sum()
     beam = mat.E * t**3 * k1**2 / 24.0
     assert Ub == pytest.approx(beam, rel=0.03)
     assert beam < 0.5 * mat.bending_stiffness(t) * k1**2
+
+
+def test_rest_states():
+    """Given rest forms equal to the mesh's: stress-free; 'flat' rest on a curved mesh: prestressed in bending."""
+    from curvefold.mechanics import RestForms
+
+    shell = curved_irregular_shell()
+    X = shell.rest_positions
+    given = Shell(X, shell.faces, shell.thickness, shell.material, rest=RestForms(shell.abar, shell.bbar))
+    assert given.face_energies(X).total == pytest.approx(0.0, abs=1e-20)
+    flat = curved_irregular_shell(rest="flat")
+    fe = flat.face_energies(X)
+    assert fe.stretching.sum() == pytest.approx(0.0, abs=1e-20) and fe.bending.sum() > 0.0
+    assert np.all(fe.bending_density >= 0.0)

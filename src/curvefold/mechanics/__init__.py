@@ -12,7 +12,7 @@ reduction to unknowns), :mod:`.newton`, :mod:`.stability`, :mod:`.continuation` 
 (sparse factorisation with inertia), :mod:`.meshes` (structured meshes for benchmarks).
 """
 
-from . import _jax  # noqa: F401  (float64, compilation cache)
+from . import _jax, meshes  # noqa: F401  (_jax: float64, compilation cache)
 from .continuation import ContinuationOptions, Path, PathPoint, Probe, continuation, load_control
 from .linalg import Inertia, SingularMatrixError, factorize, smallest_eigenpairs
 from .material import Material
@@ -49,6 +49,7 @@ __all__ = [
     "continuation",
     "factorize",
     "load_control",
+    "meshes",
     "newton",
     "smallest_eigenpairs",
     "solve",

@@ -245,7 +245,8 @@ class _Tracer:
                     else max(current.lam + step, opts.lam_min)
                 )
                 dlam = lam_t - current.lam
-                pred = State(current.q + dlam * t[:n] * self.s_q / t[n], lam_t, current.refs)
+                slope = t[:n] * self.s_q / t[n] if abs(t[n]) > 1e-8 else np.zeros(n)  # dq/dλ
+                pred = State(current.q + dlam * slope, lam_t, current.refs)
                 c_q, c_lam = np.zeros(n), 1.0
 
                 def constraint(s, lam_t=lam_t):

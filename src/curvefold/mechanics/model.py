@@ -72,9 +72,16 @@ class Model:
     the shell's mesh.
     """
 
-    def __init__(self, shell: Shell) -> None:
+    def __init__(self, shell: Shell, positions: ArrayLike | None = None) -> None:
+        """``positions`` (n, 3): the configuration at q = 0 (starting point; fixed components are held there, clamped
+        directors follow its normals). Default: the shell's rest positions. Displacements are always reported
+        from the rest positions."""
         self.shell = shell
         n = shell.n_vertices
+        start = shell.rest_positions if positions is None else np.asarray(positions, dtype=float)
+        if start.shape != (n, 3) or not np.all(np.isfinite(start)):
+            raise ValueError(f"positions must be a finite ({n}, 3) array, got shape {start.shape}")
+        self.start_positions = start
         self._fixed = np.zeros((n, 3), dtype=bool)
         self._rate = np.zeros((n, 3))  # prescribed displacement per unit λ on fixed components
         self._clamped_edges: list[int] = []
@@ -293,7 +300,7 @@ class _Reduction:
         self.model, self.shell = model, shell
         top = shell.topology
         n, ne = shell.n_vertices, shell.n_edges
-        X = shell.rest_positions
+        X = model.start_positions
 
         # ghost points of clamped edges: fixed ones first, then one block per clamping body
         clamp_groups = [(None, np.asarray(model._clamped_edges, np.int64))]
