@@ -101,7 +101,8 @@ def test_free_second_curvature_gives_beam_energy():
 
 
 def test_rest_states():
-    """Given rest forms equal to the mesh's: stress-free; 'flat' rest on a curved mesh: prestressed in bending."""
+    """Given rest forms equal to the mesh's: stress-free; 'flat' rest on a curved mesh: prestressed in
+    bending."""
     from curvefold.mechanics import RestForms
 
     shell = curved_irregular_shell()

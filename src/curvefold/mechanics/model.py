@@ -73,9 +73,9 @@ class Model:
     """
 
     def __init__(self, shell: Shell, positions: ArrayLike | None = None) -> None:
-        """``positions`` (n, 3): the configuration at q = 0 (starting point; fixed components are held there, clamped
-        directors follow its normals). Default: the shell's rest positions. Displacements are always reported
-        from the rest positions."""
+        """``positions`` (n, 3): the configuration at q = 0 (starting point; fixed components are held there,
+        clamped directors follow its normals). Default: the shell's rest positions. Displacements are always
+        reported from the rest positions."""
         self.shell = shell
         n = shell.n_vertices
         start = shell.rest_positions if positions is None else np.asarray(positions, dtype=float)
