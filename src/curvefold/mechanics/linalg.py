@@ -6,8 +6,10 @@
   is checked, and if it fails the inertia is computed from a dense LDLᵀ (small matrices) or refused. SuperLU
   cannot reuse a symbolic analysis, so every matrix is analysed afresh. One step of iterative refinement
   compensates for the missing pivoting in the solves.
-* ``"pardiso"`` (pypardiso, optional, MKL): symmetric indefinite (mtype −2) with inertia from iparm(22/23); it
-  keeps its symbolic analysis between matrices of the same pattern.
+* ``"pardiso"`` (pypardiso, optional, MKL): symmetric indefinite (mtype −2, upper triangle) with inertia from
+  iparm(22/23). Each factorisation runs the analysis again (pypardiso's ``factorize``); reusing it across
+  Newton iterations would need its phase-22 interface. Not installed on the development machine, so untested
+  here.
 
 ``factorize(A)`` picks pardiso when importable, else superlu; ``CURVEFOLD_SOLVER=superlu|pardiso`` overrides.
 """

@@ -164,6 +164,13 @@ def solve(
                 f"the supports leave {n_modes} rigid-body mode{'s' * (n_modes > 1)}{what}; fix more vertex "
                 "components, clamp an edge, or fix the DOFs of a rigid body"
             )
+        try:
+            factorize(model.evaluate(st, hessian=True).hessian, backend)
+        except SingularMatrixError as err:
+            raise ValueError(
+                "the reduced Hessian is singular at the start: the supports leave a mechanism (a free "
+                "rigid-body DOF without stiffness, or an unsupported hinge); fix more DOFs"
+            ) from err
     lam0 = st.lam
     res = None
     for k in range(1, n_steps + 1):
