@@ -22,6 +22,20 @@ err_console = Console(stderr=True)
 
 PRESET_NAMES = ("reference", "long-hinge", "cone-hinge")
 
+# design options, shared by `design` and `run`
+PresetArg = Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")]
+ROpt = Annotated[float | None, typer.Option("--R", help="Radius of the directrix arcs R [mm].")]
+ThetaOpt = Annotated[float | None, typer.Option("--theta", help="Crease plane inclination θ [deg].")]
+S0Opt = Annotated[float | None, typer.Option("--s0", help="Half arc length s0 [mm].")]
+GOpt = Annotated[float | None, typer.Option("--g", help="Half gap between the creases at the apex [mm].")]
+TOpt = Annotated[float | None, typer.Option("--t", help="Sheet thickness t [mm].")]
+WidthOpt = Annotated[float | None, typer.Option(help="Handle tab width beyond each crease [mm].")]
+EOpt = Annotated[float | None, typer.Option("--E", help="Young's modulus [MPa] (polypropylene 1500).")]
+NuOpt = Annotated[float | None, typer.Option("--nu", help="Poisson's ratio (polypropylene 0.4).")]
+MeshOpt = Annotated[float | None, typer.Option(help="Target mesh edge length [mm].")]
+ArcsOpt = Annotated[int | None, typer.Option(help="long-hinge: number of joined arcs.")]
+ApexOpt = Annotated[float | None, typer.Option(help="cone-hinge: apex depth below the arc [mm].")]
+
 
 def _fail(message: str) -> None:
     err_console.print(f"[bold red]error:[/] {message}")
@@ -33,28 +47,33 @@ def main() -> None:
     """curvefold: lengths in mm, angles in degrees, moduli in MPa."""
 
 
+def _design_parameters(preset: str, given: dict) -> dict:
+    """The design options given on the command line, checked against the preset."""
+    from curvefold.designs.presets import PRESETS
+
+    if preset not in PRESETS:
+        _fail(f"unknown preset '{preset}'; choose one of: {', '.join(PRESETS)}")
+    accepted = inspect.signature(PRESETS[preset]).parameters
+    for name, value in given.items():
+        if value is not None and name not in accepted:
+            _fail(f"option --{name.replace('_', '-')} does not apply to preset '{preset}'")
+    return {k: v for k, v in given.items() if v is not None}
+
+
 @app.command()
 def design(
-    preset: Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")] = "reference",
-    R: Annotated[float | None, typer.Option("--R", help="Radius of the directrix arcs R [mm].")] = None,
-    theta: Annotated[float | None, typer.Option("--theta", help="Crease plane inclination θ [deg].")] = None,
-    s0: Annotated[float | None, typer.Option("--s0", help="Half arc length s0 [mm].")] = None,
-    g: Annotated[
-        float | None, typer.Option("--g", help="Half gap between the creases at the apex [mm].")
-    ] = None,
-    t: Annotated[float | None, typer.Option("--t", help="Sheet thickness t [mm].")] = None,
-    handle_width: Annotated[
-        float | None, typer.Option(help="Handle tab width beyond each crease [mm].")
-    ] = None,
-    E: Annotated[
-        float | None, typer.Option("--E", help="Young's modulus [MPa] (polypropylene 1500).")
-    ] = None,
-    nu: Annotated[float | None, typer.Option("--nu", help="Poisson's ratio (polypropylene 0.4).")] = None,
-    mesh_size: Annotated[float | None, typer.Option(help="Target mesh edge length [mm].")] = None,
-    n_arcs: Annotated[int | None, typer.Option(help="long-hinge: number of joined arcs.")] = None,
-    apex_depth: Annotated[
-        float | None, typer.Option(help="cone-hinge: apex depth below the arc [mm].")
-    ] = None,
+    preset: PresetArg = "reference",
+    R: ROpt = None,
+    theta: ThetaOpt = None,
+    s0: S0Opt = None,
+    g: GOpt = None,
+    t: TOpt = None,
+    handle_width: WidthOpt = None,
+    E: EOpt = None,
+    nu: NuOpt = None,
+    mesh_size: MeshOpt = None,
+    n_arcs: ArcsOpt = None,
+    apex_depth: ApexOpt = None,
     clearance: Annotated[float, typer.Option(help="Slot clearance over the sheet thickness [mm].")] = 0.2,
     handle_thickness: Annotated[float, typer.Option(help="Printed handle thickness [mm].")] = 4.0,
     slot_depth: Annotated[
@@ -72,27 +91,23 @@ def design(
     from curvefold.geometry.creases import InvalidCreaseError
     from curvefold.geometry.isometry import InfeasibleStateError
 
-    if preset not in PRESETS:
-        _fail(f"unknown preset '{preset}'; choose one of: {', '.join(PRESETS)}")
-    builder = PRESETS[preset]
-    given = dict(
-        R=R,
-        theta=theta,
-        s0=s0,
-        g=g,
-        t=t,
-        handle_width=handle_width,
-        E=E,
-        nu=nu,
-        mesh_size=mesh_size,
-        n_arcs=n_arcs,
-        apex_depth=apex_depth,
+    kwargs = _design_parameters(
+        preset,
+        dict(
+            R=R,
+            theta=theta,
+            s0=s0,
+            g=g,
+            t=t,
+            handle_width=handle_width,
+            E=E,
+            nu=nu,
+            mesh_size=mesh_size,
+            n_arcs=n_arcs,
+            apex_depth=apex_depth,
+        ),
     )
-    accepted = inspect.signature(builder).parameters
-    for name, value in given.items():
-        if value is not None and name not in accepted:
-            _fail(f"option --{name.replace('_', '-')} does not apply to preset '{preset}'")
-    kwargs = {k: v for k, v in given.items() if v is not None}
+    builder = PRESETS[preset]
     folder = out if out is not None else Path(f"design-{preset}")
     try:
         with console.status(f"building {preset} ..."):
@@ -122,6 +137,126 @@ def design(
     console.print(f"wrote {len(record['files'])} files to [bold]{folder}[/]: {', '.join(record['files'])}")
     if not all(v["ok"] for v in record["verdicts"]):
         raise typer.Exit(code=1)
+
+
+@app.command()
+def run(
+    preset: PresetArg = "reference",
+    config: Annotated[
+        Path | None, typer.Option(help="Run configuration (TOML) holding every option.")
+    ] = None,
+    quick: Annotated[
+        bool, typer.Option(help="Coarse mesh (3 mm) and 4° steps: a look in about a minute.")
+    ] = False,
+    phi_max: Annotated[
+        float | None, typer.Option(help="Largest handle rotation [deg] (default 110).")
+    ] = None,
+    rest: Annotated[str | None, typer.Option(help="Rest shape: designed or flat.")] = None,
+    attachment: Annotated[str | None, typer.Option(help="Crease attachment: pinned or clamped.")] = None,
+    R: ROpt = None,
+    theta: ThetaOpt = None,
+    s0: S0Opt = None,
+    g: GOpt = None,
+    t: TOpt = None,
+    handle_width: WidthOpt = None,
+    E: EOpt = None,
+    nu: NuOpt = None,
+    mesh_size: MeshOpt = None,
+    n_arcs: ArcsOpt = None,
+    apex_depth: ApexOpt = None,
+    out: Annotated[Path | None, typer.Option(help="Results folder (default: results/<preset>).")] = None,
+) -> None:
+    """Simulate the transition: drive the top handle from 0 to φ_max and back, recording every branch.
+
+    Writes summary.json (stable states, barriers, peak moment, snaps), equilibria.csv, a VTU series of the
+    panel with per-face energy densities (states.pvd), figures and config.toml. An interrupted run resumes
+    when the same command is run again.
+    """
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from curvefold.mechanics import NewtonDidNotConverge
+    from curvefold.mechanics.minimize import MinimizationDidNotConverge
+    from curvefold.studies.run import RunOptions, run_study
+
+    try:
+        options = RunOptions.from_toml(config) if config is not None else RunOptions(preset=preset)
+    except (ValueError, TypeError) as err:
+        _fail(str(err))
+    options.design.update(
+        _design_parameters(
+            options.preset,
+            dict(
+                R=R,
+                theta=theta,
+                s0=s0,
+                g=g,
+                t=t,
+                handle_width=handle_width,
+                E=E,
+                nu=nu,
+                mesh_size=mesh_size,
+                n_arcs=n_arcs,
+                apex_depth=apex_depth,
+            ),
+        )
+    )
+    for name, value in (("phi_max_deg", phi_max), ("rest", rest), ("attachment", attachment)):
+        if value is not None:
+            setattr(options, name, value)
+    options.quick = options.quick or quick
+    folder = out if out is not None else Path("results") / options.preset
+    total = 2 * options.phi_max_deg
+    with Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.fields[info]}"),
+        TimeElapsedColumn(),
+        console=console,
+    ) as progress:
+        task = progress.add_task(f"run {options.preset}", total=total, info="")
+        travelled = {"deg": 0.0, "last": 0.0}
+
+        def on_point(p) -> None:
+            phi = math.degrees(p.phi)
+            travelled["deg"] += abs(phi - travelled["last"])
+            travelled["last"] = phi
+            progress.update(
+                task,
+                completed=min(travelled["deg"], total),
+                info=f"φ = {phi:6.2f}°  branch {p.branch:>2}  E = {p.energy:8.3f} N·mm",
+            )
+
+        try:
+            summary = run_study(options, folder, on_point)
+        except (ValueError, TypeError) as err:
+            _fail(str(err))
+        except (NewtonDidNotConverge, MinimizationDidNotConverge) as err:
+            _fail(
+                f"the solver did not converge; finished equilibria are kept in {folder}/checkpoint.pkl "
+                f"and a rerun resumes from them.\n{err}"
+            )
+    table = Table(title=f"curvefold run [bold]{options.preset}[/]: stable states (handle free)")
+    for col in ("branch", "φ* [deg]", "energy [N·mm]", "U_S", "U_B"):
+        table.add_column(col, justify="right")
+    for s in summary["stable_states"]:
+        table.add_row(
+            s["branch"],
+            f"{s['phi_deg']:.2f}",
+            f"{s['energy']:.3f}",
+            f"{s['stretching']:.3f}",
+            f"{s['bending']:.3f}",
+        )
+    console.print(table)
+    for j in summary["jumps"]:
+        console.print(
+            f"snap ({j['direction']}): branch {j['from_branch']} → {j['to_branch']} at "
+            f"φ = {j['phi_from_deg']:.2f}°, energy released {j['energy_released']:.3f} N·mm"
+        )
+    console.print(
+        f"peak moment {summary['peak_moment']:.2f} N·mm/rad; initial stiffness "
+        f"{summary['initial_stiffness']:.1f} N·mm/rad²; {summary['equilibria']} equilibria in "
+        f"{summary['wall_time_s']:.0f} s; results in [bold]{folder}[/]"
+    )
 
 
 if __name__ == "__main__":

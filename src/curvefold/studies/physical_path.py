@@ -72,8 +72,11 @@ class Jump:
 
 @dataclass
 class PhysicalPath:
+    """The stable equilibria visited in order, the snaps between them, and how many targets are reached."""
+
     points: list[Equilibrium] = field(default_factory=list)
     jumps: list[Jump] = field(default_factory=list)
+    targets_reached: int = 0
 
 
 def fold_label(folds: dict[str, float], lower: str, upper: str, threshold: float) -> str:
@@ -114,7 +117,7 @@ def _step(hinge: HingeModel, state: State, lam: float) -> tuple[State, int] | No
     except SingularMatrixError:
         return None
     predicted = State(state.q + dq, lam, state.refs)
-    res = newton(model, predicted, NewtonOptions(merit="residual", max_iter=25))
+    res = newton(model, predicted, NewtonOptions(merit="residual", max_iter=12))
     if not res.converged or res.factorization is None:
         return None
     correction = float(np.linalg.norm(res.state.q - predicted.q))
@@ -156,6 +159,9 @@ def physical_path(
     max_step_deg: float = 2.0,
     fold_threshold_deg: float = 15.0,
     on_point: Callable[[Equilibrium], None] | None = None,
+    on_jump: Callable[[Jump], None] | None = None,
+    on_target: Callable[[int], None] | None = None,
+    resume: PhysicalPath | None = None,
 ) -> PhysicalPath:
     """Drive the handle through the angles `phi_targets_deg` (in order), recording the stable path.
 
@@ -164,21 +170,23 @@ def physical_path(
         phi_tol_deg: how closely each snap angle is located [deg].
         max_step_deg: the largest angle step along a branch [deg].
         fold_threshold_deg: a crease whose mean fold exceeds this counts as folded (branch names).
-        on_point: called with every accepted equilibrium (progress display, saving).
+        on_point, on_jump: called with every accepted equilibrium and every snap (progress, saving).
+        on_target: called with the number of targets reached, each time one is.
+        resume: a path already partly traced (from a checkpoint) to continue.
     """
     model = hinge.model
     threshold = math.radians(fold_threshold_deg)
-    path = PhysicalPath()
-    start = minimize(model, model.initial_state())
-    current = _equilibrium(hinge, start.state, 0, "load", threshold)
-    path.points.append(current)
-    if on_point:
-        on_point(current)
+    path = resume if resume is not None else PhysicalPath()
+    if not path.points:
+        start = minimize(model, model.initial_state())
+        path.points.append(_equilibrium(hinge, start.state, 0, "load", threshold))
+        if on_point:
+            on_point(path.points[-1])
+    current = path.points[-1]
     targets = np.radians(np.asarray(phi_targets_deg, float))
-    previous_target = 0.0
-    for target in targets:
-        direction = "load" if target >= previous_target else "unload"
-        previous_target = target
+    for k in range(path.targets_reached, len(targets)):
+        target = targets[k]
+        direction = "load" if target >= hinge.phi(current.state) else "unload"
         while abs(hinge.phi(current.state) - target) > 1e-12:
             phi_now = hinge.phi(current.state)
             step = float(np.clip(target - phi_now, -math.radians(max_step_deg), math.radians(max_step_deg)))
@@ -195,23 +203,27 @@ def physical_path(
                 before = current
                 landed = _snap(hinge, current.state, lam)
                 current = _equilibrium(hinge, landed, 0, direction, threshold)
-                path.jumps.append(
-                    Jump(
-                        before.phi,
-                        current.phi,
-                        before.branch,
-                        current.branch,
-                        before.energy,
-                        current.energy,
-                        before.stretching,
-                        current.stretching,
-                        before.bending,
-                        current.bending,
-                        direction,
-                    )
+                jump = Jump(
+                    before.phi,
+                    current.phi,
+                    before.branch,
+                    current.branch,
+                    before.energy,
+                    current.energy,
+                    before.stretching,
+                    current.stretching,
+                    before.bending,
+                    current.bending,
+                    direction,
                 )
+                path.jumps.append(jump)
+                if on_jump:
+                    on_jump(jump)
                 break
             path.points.append(current)
             if on_point:
                 on_point(current)
+        path.targets_reached = k + 1
+        if on_target:
+            on_target(path.targets_reached)
     return path

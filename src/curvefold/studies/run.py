@@ -1,0 +1,379 @@
+"""`curvefold run`: the physical path of a design, its stable states, barriers and figures, on disk.
+
+Results folder:
+
+* ``config.toml``: every option, defaults included (rerun with ``curvefold run --config config.toml``);
+* ``summary.json``: stable states of the unloaded structure (M = 0, stable with φ free), barriers, peak
+  moment, initial stiffness, snaps, branches, mesh, timings;
+* ``equilibria.csv``: every equilibrium of the physical path;
+* ``states/point_XXXX.vtu`` + ``states.pvd``: the panel at each equilibrium with per-face stretching,
+  bending and total energy densities [N·mm/mm²] (ParaView opens the .pvd as a time series in φ);
+* figures: ``energy_vs_rotation.png``, ``handle_trace.png``, ``branches_3d.png``, ``energy_split.png``,
+  ``moment.png``, ``stable_states.png``;
+* ``checkpoint.pkl``: every finished equilibrium as it is found. A rerun with the same options resumes
+  from it; a rerun with other options refuses to mix them.
+
+Stability with φ free: a point stable under rotation control is stable with the handle released iff
+dM/dφ > 0 there (the Schur complement of the free-φ Hessian), so the stable states of the unloaded shell
+are where M crosses zero upwards on a branch of the physical path.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import json
+import math
+import pickle
+import time
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from itertools import pairwise
+from pathlib import Path
+
+from curvefold import __version__
+from curvefold.designs.presets import PRESETS
+from curvefold.io.meshes import write_surface_mesh
+from curvefold.mechanics import State
+from curvefold.studies.hinge import HingeModel, build_hinge_model
+from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
+
+__all__ = ["RunOptions", "run_study"]
+
+
+@dataclass
+class RunOptions:
+    """Everything that defines a run (angles deg, lengths mm).
+
+    Attributes:
+        preset: design preset name; design: its parameter overrides (e.g. {"theta": 70}).
+        phi_max_deg: the handle is driven from 0 to this angle and back to 0.
+        max_step_deg, phi_tol_deg: largest step along a branch; accuracy of each snap angle.
+        rest: "designed" or "flat" rest shape; attachment: "pinned" or "clamped" creases.
+        fold_threshold_deg: mean fold above which a crease counts as folded (branch names).
+        quick: a coarse mesh (3 mm) and 4° steps, for a look in under a minute.
+    """
+
+    preset: str = "reference"
+    design: dict = field(default_factory=dict)
+    phi_max_deg: float = 110.0
+    max_step_deg: float = 2.0
+    phi_tol_deg: float = 0.05
+    rest: str = "designed"
+    attachment: str = "pinned"
+    fold_threshold_deg: float = 15.0
+    quick: bool = False
+
+    def resolved(self) -> RunOptions:
+        """The options actually used: --quick sets the coarse mesh and steps unless given explicitly."""
+        if not self.quick:
+            return self
+        design = {"mesh_size": 3.0, **self.design}
+        return dataclasses.replace(self, design=design, max_step_deg=max(self.max_step_deg, 4.0))
+
+    def key(self) -> str:
+        """Hash of the options and version: a checkpoint is reused only under the same key."""
+        text = json.dumps(dataclasses.asdict(self.resolved()), sort_keys=True) + __version__
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def to_toml(self) -> str:
+        lines = []
+        for k, v in dataclasses.asdict(self).items():
+            if k != "design":
+                lines.append(f"{k} = {_toml_value(v)}")
+        lines.append("\n[design]")
+        lines += [f"{k} = {_toml_value(v)}" for k, v in self.design.items()]
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def from_toml(cls, path: Path) -> RunOptions:
+        try:
+            data = tomllib.loads(Path(path).read_text())
+        except (OSError, tomllib.TOMLDecodeError) as err:
+            raise ValueError(f"cannot read the run configuration {path}: {err}") from err
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(
+                f"unknown options in {path}: {', '.join(sorted(unknown))}; known: {sorted(known)}"
+            )
+        return cls(**data)
+
+    def check(self) -> None:
+        if self.preset not in PRESETS:
+            raise ValueError(f"unknown preset '{self.preset}'; choose one of: {', '.join(PRESETS)}")
+        if not 0 < self.phi_max_deg < 180:
+            raise ValueError(f"phi_max_deg = {self.phi_max_deg:g} is out of range: it must be in (0, 180)")
+        if not 0 < self.phi_tol_deg < self.max_step_deg:
+            raise ValueError("phi_tol_deg must be > 0 and smaller than max_step_deg")
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    return repr(v)
+
+
+class _Checkpoint:
+    """Append-only record of a run: one pickled record per equilibrium, jump or reached target."""
+
+    def __init__(self, path: Path, key: str) -> None:
+        self.path, self.key = path, key
+
+    def load(self) -> PhysicalPath | None:
+        if not self.path.exists():
+            return None
+        records = []
+        with self.path.open("rb") as f:
+            while True:
+                try:
+                    records.append(pickle.load(f))
+                except EOFError:
+                    break
+                except (pickle.UnpicklingError, ValueError, AttributeError):
+                    break  # a record cut short by an interruption
+        if not records or records[0] != ("key", self.key):
+            raise ValueError(
+                f"{self.path} belongs to a run with other options; use another --out or delete the folder"
+            )
+        path = PhysicalPath()
+        for kind, value in records[1:]:
+            if kind == "point":
+                path.points.append(value)
+            elif kind == "jump":
+                path.jumps.append(value)
+            elif kind == "targets":
+                path.targets_reached = value
+        return path
+
+    def start(self) -> None:
+        with self.path.open("wb") as f:
+            pickle.dump(("key", self.key), f)
+
+    def append(self, kind: str, value) -> None:
+        with self.path.open("ab") as f:
+            pickle.dump((kind, value), f)
+            f.flush()
+
+
+def _moment(hinge: HingeModel, state: State) -> float:
+    """M = ∂Π/∂φ at fixed unknowns [N·mm/rad]: at an equilibrium, the moment driving the handle."""
+    h = 1e-6
+    model = hinge.model
+    plus = model.energy(State(state.q, state.lam + h, state.refs))
+    minus = model.energy(State(state.q, state.lam - h, state.refs))
+    return (plus - minus) / (2 * h * hinge.phi_max)
+
+
+def _stable_states(rows: list[dict]) -> list[dict]:
+    """Upward zero crossings of M along each run of one branch and direction (see module docstring)."""
+    states = []
+    for a, b in pairwise(rows):
+        if a["branch"] != b["branch"] or a["direction"] != b["direction"]:
+            continue
+        if a["moment"] < 0 <= b["moment"] or (a["moment"] <= 0 < b["moment"]):
+            w = -a["moment"] / (b["moment"] - a["moment"])
+            state = {
+                k: a[k] + w * (b[k] - a[k]) for k in ("phi_deg", "energy", "stretching", "bending", "y", "z")
+            }
+            state.update(branch=a["branch"], direction=a["direction"])
+            states.append(state)
+    # the unloaded start is stable at φ = 0 with M = 0 by construction
+    return states
+
+
+def _barriers(rows: list[dict], stable: list[dict]) -> list[dict]:
+    """Energy barrier from each stable state on the loading path to the next one along it."""
+    loading = [r for r in rows if r["direction"] == "load"]
+    marks = [{"phi_deg": 0.0, "energy": loading[0]["energy"], "branch": loading[0]["branch"]}]
+    marks += [s for s in stable if s["direction"] == "load" and s["phi_deg"] > 1e-9]
+    out = []
+    for a, b in pairwise(marks):
+        between = [r["energy"] for r in loading if a["phi_deg"] <= r["phi_deg"] <= b["phi_deg"]]
+        peak = max(between) if between else max(a["energy"], b["energy"])
+        out.append(
+            {
+                "from_phi_deg": a["phi_deg"],
+                "to_phi_deg": b["phi_deg"],
+                "from_branch": a["branch"],
+                "to_branch": b["branch"],
+                "barrier": peak - a["energy"],
+                "reverse_barrier": peak - b["energy"],
+            }
+        )
+    return out
+
+
+def _row(hinge: HingeModel, p: Equilibrium) -> dict:
+    return {
+        "direction": p.direction,
+        "branch": p.branch,
+        "phi_deg": math.degrees(p.phi),
+        "energy": p.energy,
+        "stretching": p.stretching,
+        "bending": p.bending,
+        "moment": _moment(hinge, p.state),
+        "y": p.y,
+        "z": p.z,
+        "negative_eigenvalues": p.negative_eigenvalues,
+        **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
+    }
+
+
+def run_study(
+    options: RunOptions,
+    out: Path,
+    on_point: Callable[[Equilibrium], None] | None = None,
+) -> dict:
+    """Run the physical path of `options` into folder `out`; returns summary.json's content."""
+    options.check()
+    used = options.resolved()
+    design = PRESETS[used.preset](**used.design)
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(
+            f"cannot create the output folder {out}: {err.strerror}; choose another --out"
+        ) from err
+    (out / "config.toml").write_text(options.to_toml())
+    started = time.perf_counter()
+    hinge = build_hinge_model(design, used.phi_max_deg, used.rest, used.attachment)
+    checkpoint = _Checkpoint(out / "checkpoint.pkl", used.key())
+    resumed = checkpoint.load()
+    if resumed is None:
+        checkpoint.start()
+    points_before = len(resumed.points) if resumed else 0
+
+    def record_point(p: Equilibrium) -> None:
+        checkpoint.append("point", p)
+        if on_point:
+            on_point(p)
+
+    path = physical_path(
+        hinge,
+        [used.phi_max_deg, 0.0],
+        used.phi_tol_deg,
+        used.max_step_deg,
+        used.fold_threshold_deg,
+        on_point=record_point,
+        on_jump=lambda j: checkpoint.append("jump", j),
+        on_target=lambda k: checkpoint.append("targets", k),
+        resume=resumed,
+    )
+    elapsed = time.perf_counter() - started
+    rows = [_row(hinge, p) for p in path.points]
+    stable = _stable_states(rows)
+    barriers = _barriers(rows, stable)
+    loading = [r for r in rows if r["direction"] == "load"]
+    first = next((r for r in loading if r["phi_deg"] > 0), None)
+    summary = {
+        "curvefold_version": __version__,
+        "options": dataclasses.asdict(used),
+        "design": design.parameters,
+        "units": {"angle": "deg", "energy": "N·mm", "moment": "N·mm/rad", "length": "mm"},
+        "mesh": {
+            "vertices": len(design.panel_mesh.vertices),
+            "faces": len(design.panel_mesh.faces),
+            "unknowns": hinge.model.n_unknowns,
+            "target_edge_mm": design.mesh_size,
+        },
+        "stable_states": stable,
+        "barriers": barriers,
+        "peak_moment": max(r["moment"] for r in loading),
+        "initial_stiffness": first["moment"] / math.radians(first["phi_deg"]) if first else None,
+        "jumps": [_jump_record(j) for j in path.jumps],
+        "branches": sorted({r["branch"] for r in rows}),
+        "equilibria": len(rows),
+        "resumed_from_points": points_before,
+        "wall_time_s": elapsed,
+    }
+    _write_table(out / "equilibria.csv", rows)
+    _write_states(out, hinge, path)
+    _write_figures(out, hinge, path, rows, summary)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
+    return summary
+
+
+def _jump_record(j: Jump) -> dict:
+    return {
+        "phi_from_deg": math.degrees(j.phi_from),
+        "phi_to_deg": math.degrees(j.phi_to),
+        "from_branch": j.from_branch,
+        "to_branch": j.to_branch,
+        "direction": j.direction,
+        "energy_before": j.energy_before,
+        "energy_after": j.energy_after,
+        "energy_released": j.released,
+        "stretching_before": j.stretching_before,
+        "stretching_after": j.stretching_after,
+        "bending_before": j.bending_before,
+        "bending_after": j.bending_after,
+    }
+
+
+def _write_table(path: Path, rows: list[dict]) -> None:
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _write_states(out: Path, hinge: HingeModel, path: PhysicalPath) -> None:
+    folder = out / "states"
+    folder.mkdir(exist_ok=True)
+    faces = hinge.model.shell.faces
+    entries = []
+    for i, p in enumerate(path.points):
+        fe = hinge.model.face_energies(p.state)
+        data = {
+            "stretching_density": fe.stretching_density,
+            "bending_density": fe.bending_density,
+            "energy_density": fe.stretching_density + fe.bending_density,
+        }
+        name = f"point_{i:04d}.vtu"
+        write_surface_mesh(folder / name, hinge.model.positions(p.state), faces, cell_data=data)
+        entries.append(f'    <DataSet timestep="{math.degrees(p.phi):.6f}" part="0" file="states/{name}"/>')
+    (out / "states.pvd").write_text(
+        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+        + "\n".join(entries)
+        + "\n  </Collection>\n</VTKFile>\n"
+    )
+
+
+def _write_figures(out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict) -> None:
+    from curvefold.viz import study_figures as fig
+    from curvefold.viz.states import plot_states
+
+    title = f"curvefold {hinge.design.name}"
+    jumps, stable = summary["jumps"], summary["stable_states"]
+    fig.plot_energy_vs_rotation(out / "energy_vs_rotation.png", rows, jumps, stable, title)
+    fig.plot_handle_trace(out / "handle_trace.png", rows, title)
+    fig.plot_branches_3d(out / "branches_3d.png", rows, stable, title)
+    fig.plot_energy_split(out / "energy_split.png", rows, jumps, title)
+    fig.plot_moment(out / "moment.png", rows, title)
+    pictures = []
+    for s in summary["stable_states"]:
+        i = min(
+            range(len(rows)),
+            key=lambda k: (rows[k]["branch"] != s["branch"], abs(rows[k]["phi_deg"] - s["phi_deg"])),
+        )
+        fe = hinge.model.face_energies(path.points[i].state)
+        pictures.append(
+            {
+                "name": f"branch {s['branch']}: φ* = {s['phi_deg']:.1f}°",
+                "panel": (hinge.model.positions(path.points[i].state), hinge.model.shell.faces),
+                "face_values": fe.stretching_density + fe.bending_density,
+            }
+        )
+    if pictures:
+        plot_states(
+            out / "stable_states.png",
+            pictures,
+            f"{title}: stable states",
+            value_label="energy density [N·mm/mm²]",
+        )
