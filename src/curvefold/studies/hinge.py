@@ -50,6 +50,13 @@ class HingeModel:
         """Driven-handle rotation [rad] about the hinge axis."""
         return float(self.model.body_dofs(state, self.handle)[2])
 
+    def moment(self, state: State) -> float:
+        """M = ∂Π/∂φ at fixed unknowns [N·mm/rad]: at an equilibrium, the moment driving the handle."""
+        h = 1e-6
+        plus = self.model.energy(State(state.q, state.lam + h, state.refs))
+        minus = self.model.energy(State(state.q, state.lam - h, state.refs))
+        return (plus - minus) / (2 * h * self.phi_max)
+
     def handle_translation(self, state: State) -> tuple[float, float]:
         """The handle's (y, z) displacement of its axis point [mm] (u1, u2 in the body's plane)."""
         p = self.model.body_dofs(state, self.handle)

@@ -10,7 +10,8 @@ A small state machine over (stable equilibrium, branch label):
 * **snap**: from that point the structure leaves along the critical (smallest) eigenvector: both signs
   are tried at the next angle and minimised (:func:`curvefold.mechanics.minimize.minimize`); the lower
   landing is where it comes to rest. The jump (angles, energies before/after, U_S and U_B before/after)
-  is recorded and following resumes on the new branch.
+  is recorded and following resumes on the new branch. A landing that releases no energy is not a snap
+  (the corrector merely struggled): it is kept as the next point of the same path.
 
 Branches are labelled by their fold state (see :func:`fold_label`), so the loading and unloading paths
 share names.
@@ -64,10 +65,12 @@ class Jump:
     bending_before: float
     bending_after: float
     direction: str
+    moment_before: float = 0.0
 
     @property
     def released(self) -> float:
-        return self.energy_before - self.energy_after
+        """Energy released [N·mm]: the old branch carried to the landing angle (E + M·Δφ) less the landing."""
+        return self.energy_before + self.moment_before * (self.phi_to - self.phi_from) - self.energy_after
 
 
 @dataclass
@@ -204,18 +207,13 @@ def physical_path(
                 landed = _snap(hinge, current.state, lam)
                 current = _equilibrium(hinge, landed, 0, direction, threshold)
                 jump = Jump(
-                    before.phi,
-                    current.phi,
-                    before.branch,
-                    current.branch,
-                    before.energy,
-                    current.energy,
-                    before.stretching,
-                    current.stretching,
-                    before.bending,
-                    current.bending,
-                    direction,
+                    before.phi, current.phi, before.branch, current.branch, before.energy, current.energy,
+                    before.stretching, current.stretching, before.bending, current.bending, direction,
+                    hinge.moment(before.state),
                 )
+                if jump.released <= 1e-6 * max(abs(before.energy), 1.0):
+                    # no energy released: the corrector only struggled, the minimiser carried on the branch
+                    break
                 path.jumps.append(jump)
                 if on_jump:
                     on_jump(jump)

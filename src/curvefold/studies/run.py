@@ -36,7 +36,6 @@ from pathlib import Path
 from curvefold import __version__
 from curvefold.designs.presets import PRESETS
 from curvefold.io.meshes import write_surface_mesh
-from curvefold.mechanics import State
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 
@@ -160,15 +159,6 @@ class _Checkpoint:
             f.flush()
 
 
-def _moment(hinge: HingeModel, state: State) -> float:
-    """M = ∂Π/∂φ at fixed unknowns [N·mm/rad]: at an equilibrium, the moment driving the handle."""
-    h = 1e-6
-    model = hinge.model
-    plus = model.energy(State(state.q, state.lam + h, state.refs))
-    minus = model.energy(State(state.q, state.lam - h, state.refs))
-    return (plus - minus) / (2 * h * hinge.phi_max)
-
-
 def _stable_states(rows: list[dict]) -> list[dict]:
     """Upward zero crossings of M along each run of one branch and direction (see module docstring)."""
     states = []
@@ -216,7 +206,7 @@ def _row(hinge: HingeModel, p: Equilibrium) -> dict:
         "energy": p.energy,
         "stretching": p.stretching,
         "bending": p.bending,
-        "moment": _moment(hinge, p.state),
+        "moment": hinge.moment(p.state),
         "y": p.y,
         "z": p.z,
         "negative_eigenvalues": p.negative_eigenvalues,

@@ -1,0 +1,62 @@
+"""The physical path of a coarse reference sample: stable points, honest snaps, landing by minimisation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curvefold.designs.presets import reference
+from curvefold.mechanics import State, factorize
+from curvefold.mechanics.minimize import minimize
+from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.physical_path import physical_path
+
+
+@pytest.fixture(scope="module")
+def hinge():
+    return build_hinge_model(reference(mesh_size=6.0))
+
+
+@pytest.fixture(scope="module")
+def loading_path(hinge):
+    return physical_path(hinge, [18.0], max_step_deg=2.0)
+
+
+def test_minimize_lands_on_a_stable_equilibrium(hinge):
+    """From a perturbed state at φ = 3°, the minimiser ends with zero residual and no negative eigenvalue."""
+    model = hinge.model
+    rng = np.random.default_rng(1)
+    start = model.initial_state()
+    perturbed = State(
+        start.q + 0.05 * rng.standard_normal(len(start.q)), 3.0 / math.degrees(hinge.phi_max), start.refs
+    )
+    result = minimize(model, perturbed)
+    ev = model.evaluate(result.state, hessian=True)
+    assert np.linalg.norm(ev.residual) <= 1e-6 * max(ev.force_scale, 1.0)
+    assert factorize(ev.hessian).inertia.negative == 0
+    assert result.energy < model.energy(perturbed)
+    assert hinge.phi(result.state) == pytest.approx(math.radians(3.0), abs=1e-12)
+
+
+def test_every_point_of_the_path_is_a_stable_equilibrium(hinge, loading_path):
+    """Each recorded point has zero residual (relative) and a positive definite reduced Hessian."""
+    for p in loading_path.points[:: max(1, len(loading_path.points) // 6)]:
+        ev = hinge.model.evaluate(p.state, hessian=True)
+        assert np.linalg.norm(ev.residual) <= 1e-6 * max(ev.force_scale, 1.0)
+        assert factorize(ev.hessian).inertia.negative == 0
+    angles = [p.phi for p in loading_path.points]
+    assert angles == sorted(angles)
+    assert math.degrees(angles[-1]) == pytest.approx(18.0)
+
+
+def test_snaps_release_energy_and_land_stable(hinge, loading_path):
+    """The sample snaps while the handle is driven; each snap lowers the energy below the branch's trend."""
+    assert loading_path.jumps, "no snap found between 0° and 18°"
+    for jump in loading_path.jumps:
+        assert jump.phi_to - jump.phi_from <= math.radians(0.06)
+        assert jump.released > 0
+    biggest = max(loading_path.jumps, key=lambda j: j.released)
+    landing = next(p for p in loading_path.points if p.phi == biggest.phi_to)
+    assert landing.negative_eigenvalues == 0

@@ -1,0 +1,79 @@
+"""`curvefold run` end to end on a coarse mesh: results folder, and resume after an interruption."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from curvefold.studies.run import RunOptions, run_study
+
+
+def _options() -> RunOptions:
+    return RunOptions(design={"mesh_size": 6.0}, phi_max_deg=6.0, max_step_deg=2.0)
+
+
+class InterruptError(Exception):
+    pass
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("full")
+    return out, run_study(_options(), out)
+
+
+def test_results_folder_is_complete(full_run):
+    """summary.json, equilibria.csv, config.toml, the VTU series and the figures are written."""
+    out, summary = full_run
+    for name in (
+        "summary.json",
+        "equilibria.csv",
+        "config.toml",
+        "states.pvd",
+        "energy_vs_rotation.png",
+        "handle_trace.png",
+        "branches_3d.png",
+        "energy_split.png",
+        "moment.png",
+    ):
+        assert (out / name).is_file(), name
+    assert len(list((out / "states").glob("point_*.vtu"))) == summary["equilibria"]
+    assert json.loads((out / "summary.json").read_text())["equilibria"] == summary["equilibria"]
+    # the path goes to φ_max and back to 0
+    rows = (out / "equilibria.csv").read_text().splitlines()
+    assert rows[0].startswith("direction,branch,phi_deg")
+    assert summary["peak_moment"] > 0 and summary["initial_stiffness"] > 0
+
+
+def test_config_reproduces_the_run(full_run, tmp_path):
+    """config.toml reads back into the same options (same checkpoint key)."""
+    out, _ = full_run
+    assert RunOptions.from_toml(out / "config.toml").key() == _options().key()
+
+
+def test_interrupted_run_resumes_and_matches(full_run, tmp_path):
+    """Stop the run after 4 equilibria; a rerun resumes from the checkpoint and ends as a full run does."""
+    _, full = full_run
+    seen = []
+
+    def stop_after_four(point):
+        seen.append(point)
+        if len(seen) == 4:
+            raise InterruptError
+
+    with pytest.raises(InterruptError):
+        run_study(_options(), tmp_path, on_point=stop_after_four)
+    assert (tmp_path / "checkpoint.pkl").is_file() and not (tmp_path / "summary.json").exists()
+    resumed = run_study(_options(), tmp_path)
+    assert resumed["resumed_from_points"] == 4
+    assert resumed["equilibria"] == full["equilibria"]
+    assert resumed["peak_moment"] == pytest.approx(full["peak_moment"], rel=1e-9)
+
+
+def test_checkpoint_of_other_options_is_refused(full_run):
+    """A results folder from other options is not mixed into a new run."""
+    out, _ = full_run
+    other = RunOptions(design={"mesh_size": 6.0}, phi_max_deg=8.0, max_step_deg=2.0)
+    with pytest.raises(ValueError, match="other options"):
+        run_study(other, out)
