@@ -207,8 +207,17 @@ def physical_path(
                 landed = _snap(hinge, current.state, lam)
                 current = _equilibrium(hinge, landed, 0, direction, threshold)
                 jump = Jump(
-                    before.phi, current.phi, before.branch, current.branch, before.energy, current.energy,
-                    before.stretching, current.stretching, before.bending, current.bending, direction,
+                    before.phi,
+                    current.phi,
+                    before.branch,
+                    current.branch,
+                    before.energy,
+                    current.energy,
+                    before.stretching,
+                    current.stretching,
+                    before.bending,
+                    current.bending,
+                    direction,
                     hinge.moment(before.state),
                 )
                 if jump.released <= 1e-6 * max(abs(before.energy), 1.0):

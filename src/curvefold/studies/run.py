@@ -38,6 +38,7 @@ from curvefold.designs.presets import PRESETS
 from curvefold.io.meshes import write_surface_mesh
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
+from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 
 __all__ = ["RunOptions", "run_study"]
 
@@ -159,12 +160,25 @@ class _Checkpoint:
             f.flush()
 
 
+# the branches with one crease folded, and which crease that is
+PSEUDOCREASE_BRANCHES = {"1": "upper", "1'": "lower"}
+
+
+def _nearest_row(rows: list[dict], state: dict) -> int:
+    """Index of the path point on the state's branch nearest to it in φ."""
+    return min(
+        range(len(rows)),
+        key=lambda k: (rows[k]["branch"] != state["branch"], abs(rows[k]["phi_deg"] - state["phi_deg"])),
+    )
+
+
 def _stable_states(rows: list[dict]) -> list[dict]:
-    """Upward zero crossings of M along each run of one branch and direction (see module docstring)."""
+    """Zero crossings of M with dM/dφ > 0 along each run of one branch and direction (module docstring)."""
     states = []
-    for a, b in pairwise(rows):
-        if a["branch"] != b["branch"] or a["direction"] != b["direction"]:
+    for first, second in pairwise(rows):
+        if first["branch"] != second["branch"] or first["direction"] != second["direction"]:
             continue
+        a, b = sorted((first, second), key=lambda r: r["phi_deg"])
         if a["moment"] < 0 <= b["moment"] or (a["moment"] <= 0 < b["moment"]):
             w = -a["moment"] / (b["moment"] - a["moment"])
             state = {
@@ -258,6 +272,12 @@ def run_study(
     elapsed = time.perf_counter() - started
     rows = [_row(hinge, p) for p in path.points]
     stable = _stable_states(rows)
+    for s in stable:
+        if s["branch"] in PSEUDOCREASE_BRANCHES:
+            i = _nearest_row(rows, s)
+            s["pseudocrease"] = pseudocrease_band(
+                hinge, path.points[i].state, PSEUDOCREASE_BRANCHES[s["branch"]]
+            )
     barriers = _barriers(rows, stable)
     loading = [r for r in rows if r["direction"] == "load"]
     first = next((r for r in loading if r["phi_deg"] > 0), None)

@@ -1,0 +1,73 @@
+"""Where the bending energy of a simulated state concentrates, against the sharp-pseudocrease model.
+
+The band is the set of panel faces, away from both creases, whose bending energy density is in the top
+`fraction` of such faces; a plane is fitted to their centroids (least squares, SVD) and its inclination
+from the horizontal is measured about the hinge axis direction (x on the reference), with the same sign
+convention as the crease planes (+θ for the top crease plane). The model's prediction is
+:func:`curvefold.geometry.pseudocrease.pseudocrease_state` with the crease that the simulation has folded.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from curvefold.geometry.pseudocrease import pseudocrease_state
+from curvefold.geometry.rigid import signed_rotation_angle
+from curvefold.mechanics import State
+from curvefold.studies.hinge import HingeModel
+
+__all__ = ["inclination_deg", "pseudocrease_band"]
+
+
+def inclination_deg(normal: np.ndarray) -> float:
+    """Inclination [deg] of a plane with this normal: atan2(n_y, n_z) with n_z ≥ 0 (crease planes: ±θ)."""
+    n = np.asarray(normal, float)
+    n = n if n[2] >= 0 else -n
+    return math.degrees(math.atan2(n[1], n[2]))
+
+
+def pseudocrease_band(hinge: HingeModel, state: State, folded: str, fraction: float = 0.15) -> dict:
+    """Fit the bending band of `state` and compare it with the model of the crease `folded` folded.
+
+    Args:
+        folded: "upper" or "lower", which crease the state has folded.
+        fraction: share of the faces away from the creases that make up the band.
+
+    Returns:
+        band inclination [deg], plane-fit RMS [mm], share of bending energy in the band, the model's
+        inclination, and the max and RMS distance between simulated and modelled panels [mm].
+    """
+    design, model = hinge.design, hinge.model
+    faces = model.shell.faces
+    flat = design.panel_mesh.vertices
+    centres_flat = flat[faces].mean(axis=1)
+    creases = shapely.MultiLineString([design.lower.flat, design.upper.flat])
+    away = shapely.distance(shapely.points(centres_flat), creases) > 2.0 * design.mesh_size
+    density = model.face_energies(state).bending_density
+    candidates = np.flatnonzero(away)
+    count = max(3, round(fraction * len(candidates)))
+    band = candidates[np.argsort(density[candidates])[-count:]]
+    positions = model.positions(state)
+    centres = positions[faces[band]].mean(axis=1)
+    origin = centres.mean(axis=0)
+    _, singular, vt = np.linalg.svd(centres - origin)
+    normal = vt[2]
+    bending = model.face_energies(state).bending
+    predicted = pseudocrease_state(design.surface, design.lower, design.upper, folded, flat)
+    distance = np.linalg.norm(predicted.panel_points - positions, axis=1)
+    return {
+        "folded_crease": folded,
+        "band_faces": int(count),
+        "band_inclination_deg": inclination_deg(normal),
+        "band_plane_rms_mm": float(singular[2] / math.sqrt(count)),
+        "band_share_of_bending": float(bending[band].sum() / bending.sum()),
+        "model_inclination_deg": inclination_deg(predicted.plane.normal),
+        "model_handle_rotation_deg": math.degrees(
+            signed_rotation_angle(predicted.handle_pose, design.hinge_axis[1])
+        ),
+        "shape_distance_max_mm": float(distance.max()),
+        "shape_distance_rms_mm": float(np.sqrt(np.mean(distance**2))),
+    }
