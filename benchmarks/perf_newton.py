@@ -1,7 +1,7 @@
 """Cost of one Newton iteration, by part, on square plates from ~1k to ~100k unknowns.
 
 A square plate (side 100 mm, t = 1, E = 1500, ν = 0.4) clamped on one edge, under a transverse edge load on
-the opposite edge, evaluated at a deformed state (one load step solved first). Per iteration: element
+the opposite edge, evaluated at a deformed state (two Newton steps of the full load first). Per iteration: element
 energies, element gradients + Hessians (JAX), assembly into the reduced CSR matrix, factorisation, solve; then
 the ratio of one full iteration (evaluation with Hessian + factorisation + solve + one line-search evaluation)
 to one factorisation. Peak memory is the process's maximum resident set size. JAX compile time is measured
@@ -53,13 +53,15 @@ def plate(n: int):
 
 
 def measure(n: int, repeat: int) -> dict[str, float]:
-    from curvefold.mechanics import NewtonOptions, element, factorize, solve
+    from curvefold.mechanics import NewtonOptions, element, factorize, newton
 
     model = plate(n)
     t0 = time.perf_counter()
     red = model.reduction
     setup = time.perf_counter() - t0
-    st = solve(model, lam=1.0, options=NewtonOptions(max_iter=50)).state  # a deformed state
+    start = model.initial_state()
+    start.lam = 1.0
+    st = newton(model, start, NewtonOptions(max_iter=2)).state  # a deformed state (two Newton steps in)
     z = red.full(st)
     u = z[red.E]
     consts = model.shell._consts()
@@ -90,7 +92,7 @@ def measure(n: int, repeat: int) -> dict[str, float]:
         t = time.perf_counter()
         fac.solve(ev.residual)
         keep("solve", time.perf_counter() - t)
-    best["assembly"] = best["evaluate"] - best["grad_hess"] - best["energies"]
+    best["assembly"] = best["evaluate"] - best["grad_hess"]
     best["iteration"] = best["evaluate"] + best["factorize"] + best["solve"] + best["line_search_eval"]
     best["unknowns"] = model.n_unknowns
     best["faces"] = model.shell.n_faces

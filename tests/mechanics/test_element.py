@@ -33,12 +33,13 @@ def test_element_gradient_hessian_match_finite_differences(rng, director, kinds)
         es, eb = element.evaluate("energies", v[None], P[None], t, lam, mu, director)
         return float(es[0] + eb[0])
 
-    g, H = element.evaluate("grad_hess", u[None], P[None], t, lam, mu, director)
+    es, eb, g, H = element.evaluate("grad_hess", u[None], P[None], t, lam, mu, director)
+    assert es[0] + eb[0] == pytest.approx(total(u), rel=1e-13)
     g_fd = central_difference_gradient(total, u, 1e-6)
     np.testing.assert_allclose(g[0], g_fd, rtol=1e-6, atol=1e-8 * np.abs(g_fd).max())
 
     def grad(v):
-        return element.evaluate("grad", v[None], P[None], t, lam, mu, director)[0]
+        return element.evaluate("grad", v[None], P[None], t, lam, mu, director)[2][0]
 
     H_fd = np.column_stack([(grad(u + 1e-6 * e) - grad(u - 1e-6 * e)) / 2e-6 for e in np.eye(len(u))])
     np.testing.assert_allclose(H[0], H_fd, rtol=1e-5, atol=1e-7 * np.abs(H_fd).max())

@@ -24,7 +24,7 @@ from .forms import edge_director_term, first_form, second_form, second_form_from
 
 N_ELEMENT_DOFS = 21
 N_PARAMS = 19
-CHUNK_SIZES = (256, 2048)
+CHUNK_SIZES = (256, 1024)
 
 
 def face_energies(u, P, thickness, lam, mu, director="sin"):
@@ -64,7 +64,7 @@ def _split_params(P):
 
 
 def face_grad_hess(u, P, thickness, lam, mu, director="sin"):
-    """Gradient (21,) and Hessian (21, 21) of the face energy, exploiting its structure.
+    """(stretching, bending, gradient (21,), Hessian (21, 21)) of the face energy, exploiting its structure.
 
     ``W_S`` depends on the 9 corner coordinates only; ``W_B = Q(h_0 s_0, h_1 s_1, h_2 s_2)`` with Q quadratic,
     so ``∇²W_B = Σ_ij Q_ij ∇(h s)_i ∇(h s)_jᵀ + Σ_i Q_i ∇²(h s)_i`` with the 13-input edge terms
@@ -94,12 +94,16 @@ def face_grad_hess(u, P, thickness, lam, mu, director="sin"):
     hess = G.T @ hq @ G + jnp.einsum("i,iab,iac,icd->bd", gq, S, h_e, S)
     grad = grad.at[:9].add(jax.grad(w_s)(u[:9]))
     hess = hess.at[:9, :9].add(jax.hessian(w_s)(u[:9]))
-    return grad, hess
+    return w_s(u[:9]), w_b(hs), grad, hess
 
 
 @cache
 def kernels(director: str = "sin"):
-    """Jitted, face-vmapped kernels for one director variant: energies, gradient, gradient + Hessian."""
+    """Jitted, face-vmapped kernels for one director variant.
+
+    ``energies`` → (U_S, U_B) per face; ``grad`` → (U_S, U_B, gradient); ``grad_hess`` → (U_S, U_B, gradient,
+    Hessian); ``second_forms``; ``hessian_ad`` (plain ``jax.hessian``, the reference for the tests).
+    """
 
     def total(u, P, t, lam, mu):
         es, eb = face_energies(u, P, t, lam, mu, director)
@@ -108,13 +112,21 @@ def kernels(director: str = "sin"):
     def both(u, P, t, lam, mu):
         return face_energies(u, P, t, lam, mu, director)
 
+    def energies_grad(u, P, t, lam, mu):
+        def tot(v):
+            es, eb = face_energies(v, P, t, lam, mu, director)
+            return es + eb, (es, eb)
+
+        g, (es, eb) = jax.grad(tot, has_aux=True)(u)
+        return es, eb, g
+
     def grad_hess(u, P, t, lam, mu):
         return face_grad_hess(u, P, t, lam, mu, director)
 
     axes = (0, 0, None, None, None)
     return {
         "energies": jax.jit(jax.vmap(both, in_axes=axes)),
-        "grad": jax.jit(jax.vmap(jax.grad(total), in_axes=axes)),
+        "grad": jax.jit(jax.vmap(energies_grad, in_axes=axes)),
         "grad_hess": jax.jit(jax.vmap(grad_hess, in_axes=axes)),
         "second_forms": jax.jit(
             jax.vmap(lambda u, P: second_form(u[:18].reshape(6, 3), u[18:], P[0:3], P[3:6], director))

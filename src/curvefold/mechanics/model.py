@@ -531,10 +531,9 @@ class _Reduction:
         consts = shell._consts()
         need_h = hessian or dr_dlam
         if need_h:
-            g_e, h_e = element.evaluate("grad_hess", u, self.params, *consts, shell.director)
+            es, eb, g_e, h_e = element.evaluate("grad_hess", u, self.params, *consts, shell.director)
         else:
-            g_e = element.evaluate("grad", u, self.params, *consts, shell.director)
-        es, eb = element.evaluate("energies", u, self.params, *consts, shell.director)
+            es, eb, g_e = element.evaluate("grad", u, self.params, *consts, shell.director)
         energy = float(es.sum() + eb.sum()) - lam * float(self._force_full @ (z - self.z_rest))
         force_scale = np.abs(g_e)
         p_load = self.model._pressure
