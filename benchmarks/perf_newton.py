@@ -1,11 +1,11 @@
 """Cost of one Newton iteration, by part, on square plates from ~1k to ~100k unknowns.
 
 A square plate (side 100 mm, t = 1, E = 1500, ν = 0.4) clamped on one edge, under a transverse edge load on
-the opposite edge, evaluated at a deformed state (two Newton steps of the full load first). Per iteration: element
-energies, element gradients + Hessians (JAX), assembly into the reduced CSR matrix, factorisation, solve; then
-the ratio of one full iteration (evaluation with Hessian + factorisation + solve + one line-search evaluation)
-to one factorisation. Peak memory is the process's maximum resident set size. JAX compile time is measured
-once, in a fresh process with the persistent compilation cache off.
+the opposite edge, evaluated at a deformed state (two Newton steps of the full load first). Per iteration:
+element energies, element gradients + Hessians (JAX), assembly into the reduced CSR matrix, factorisation,
+solve; then the ratio of one full iteration (evaluation with Hessian + factorisation + solve + one line-search
+evaluation) to one factorisation. Peak memory is the process's maximum resident set size. JAX compile time is
+measured once, in a fresh process with the persistent compilation cache off.
 
     .venv/bin/python benchmarks/perf_newton.py [--sizes 13,29,58,92,130] [--repeat 3]
 """
