@@ -366,12 +366,13 @@ def _write_figures(out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[
     fig.plot_branches_3d(out / "branches_3d.png", rows, stable, title)
     fig.plot_energy_split(out / "energy_split.png", rows, jumps, title)
     fig.plot_moment(out / "moment.png", rows, title)
-    pictures = []
+    pictures, shown = [], set()
     for s in summary["stable_states"]:
-        i = min(
-            range(len(rows)),
-            key=lambda k: (rows[k]["branch"] != s["branch"], abs(rows[k]["phi_deg"] - s["phi_deg"])),
-        )
+        # loading and unloading usually find the same state: draw it once
+        if (s["branch"], round(s["phi_deg"])) in shown:
+            continue
+        shown.add((s["branch"], round(s["phi_deg"])))
+        i = _nearest_row(rows, s)
         fe = hinge.model.face_energies(path.points[i].state)
         pictures.append(
             {
