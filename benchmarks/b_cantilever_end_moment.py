@@ -82,7 +82,8 @@ def main() -> None:
     ax.set_xlabel("tip displacement"), ax.set_ylabel("M / Mmax"), ax.legend(), ax.grid(alpha=0.3)
     edge = np.flatnonzero(np.isclose(V[:, 1], 0.0))
     edge = edge[np.argsort(V[edge, 0])]
-    for p in path.points[::4] + [path.points[-1]]:
+    shown = path.points[::4] if len(path.points) % 4 == 1 else [*path.points[::4], path.points[-1]]
+    for p in shown:
         x = model.positions(p.state)[edge]
         ax2.plot(x[:, 0], x[:, 2], "-", lw=1, label=f"M/Mmax = {p.lam:.2f}")
     ax2.legend(fontsize=6)

@@ -83,6 +83,8 @@ def measure(n: int, repeat: int) -> dict[str, float]:
         t = time.perf_counter()
         ev = model.evaluate(st, hessian=True)
         keep("evaluate", time.perf_counter() - t)
+        keep("grad_hess_in_evaluate", ev.timings["elements"])
+        keep("assembly", ev.timings["assembly"])
         t = time.perf_counter()
         model.evaluate(st, hessian=False)
         keep("line_search_eval", time.perf_counter() - t)
@@ -92,7 +94,6 @@ def measure(n: int, repeat: int) -> dict[str, float]:
         t = time.perf_counter()
         fac.solve(ev.residual)
         keep("solve", time.perf_counter() - t)
-    best["assembly"] = best["evaluate"] - best["grad_hess"]
     best["iteration"] = best["evaluate"] + best["factorize"] + best["solve"] + best["line_search_eval"]
     best["unknowns"] = model.n_unknowns
     best["faces"] = model.shell.n_faces

@@ -104,6 +104,9 @@ def test_arclength_passes_the_limit_point_of_a_snapping_arch():
     assert np.all(np.diff(w) < 0), "the crest moves down monotonically through the fold"
     assert np.all(neg[:k] == 0) and np.all(neg[k + 1 :] >= 1), "stable before the fold, unstable after"
     assert lam[-1] < lam[k] - 0.1
+    cols = path.columns()
+    assert set(cols) >= {"lam", "stretching", "bending", "potential", "n_negative", "w"}
+    assert np.all(cols["stretching"] >= 0) and np.all(cols["bending"] >= 0)
     # displacement control along the same path: the load factor peaks at the same value
     opts = ContinuationOptions(method="displacement", ds=0.01, max_steps=40, probe_limit=-0.3, direction=-1.0)
     dpath = continuation(model, opts, [probe], control=probe)

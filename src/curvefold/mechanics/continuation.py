@@ -135,6 +135,13 @@ class Path:
     def lam(self) -> np.ndarray:
         return self.column("lam")
 
+    def columns(self) -> dict[str, np.ndarray]:
+        """All scalar columns (λ, energies, number of negative eigenvalues, probes), e.g. for a CSV."""
+        names = ["lam", "stretching", "bending", "potential", "n_negative"]
+        if self.points:
+            names += list(self.points[0].probes)
+        return {name: self.column(name) for name in names}
+
 
 def _point(model: Model, state: State, probes, inertia, tangent, iterations, q_scale=1.0) -> PathPoint:
     fe = model.face_energies(state)

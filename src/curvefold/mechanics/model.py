@@ -20,6 +20,7 @@ built-in edge does. Only boundary edges can be clamped. An unclamped boundary ed
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,6 +58,7 @@ class Evaluation:
     hessian: sp.csr_matrix | None = None
     dr_dlam: NDArray[np.float64] | None = None
     roundoff: float = 0.0  # estimate of the residual's round-off level, ε·max|H|·max|z|·√n (with the Hessian)
+    timings: dict[str, float] = field(default_factory=dict)  # [s] element kernels, assembly (the rest), total
 
 
 def _components(components: str | ArrayLike) -> list[int]:
@@ -524,16 +526,19 @@ class _Reduction:
         return value
 
     def evaluate(self, state: State, hessian: bool = True, dr_dlam: bool = False) -> Evaluation:
+        t_start = time.perf_counter()
         shell = self.shell
         lam = state.lam
         z = self.full(state)
         u = z[self.E]
         consts = shell._consts()
         need_h = hessian or dr_dlam
+        t_elements = time.perf_counter()
         if need_h:
             es, eb, g_e, h_e = element.evaluate("grad_hess", u, self.params, *consts, shell.director)
         else:
             es, eb, g_e = element.evaluate("grad", u, self.params, *consts, shell.director)
+        t_elements = time.perf_counter() - t_elements
         energy = float(es.sum() + eb.sum()) - lam * float(self._force_full @ (z - self.z_rest))
         force_scale = np.abs(g_e)
         p_load = self.model._pressure
@@ -637,6 +642,8 @@ class _Reduction:
                 cols = self.body_cols[b]
                 d[cols[cols >= 0]] += (J.T @ hz_full[dofs])[cols >= 0]
             ev.dr_dlam = d + dr_body + load_r
+        total = time.perf_counter() - t_start
+        ev.timings = {"elements": t_elements, "assembly": total - t_elements, "total": total}
         return ev
 
     # ------------------------------------------------------------------ rigid-body modes
