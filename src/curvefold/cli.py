@@ -246,6 +246,15 @@ def run(
             f"{s['stretching']:.3f}",
             f"{s['bending']:.3f}",
         )
+    folded = summary["folded_state"]
+    if folded["phi_rest_deg"] is not None:
+        table.add_row(
+            "2 (from the stretch-free state)",
+            f"{folded['phi_rest_deg']:.2f}",
+            f"{folded['energy']:.3f}",
+            f"{folded['stretching']:.3f}",
+            f"{folded['bending']:.3f}",
+        )
     console.print(table)
     for j in summary["jumps"]:
         console.print(

@@ -36,6 +36,8 @@ class HingeModel:
         phi_max: rotation at λ = 1 [rad].
         bottom, top: panel vertex indices on the bottom and top creases.
         probes: ψ, u1, u2 of the handle, read at every path point.
+        phi_offset: the handle rotation [rad] of the model's starting configuration (0 when it starts as
+            designed, the stretch-free folded rotation when it starts folded); φ = phi_offset + ψ.
     """
 
     design: Design
@@ -45,10 +47,15 @@ class HingeModel:
     bottom: np.ndarray
     top: np.ndarray
     probes: tuple[Probe, ...]
+    phi_offset: float = 0.0
 
     def phi(self, state: State) -> float:
-        """Driven-handle rotation [rad] about the hinge axis."""
-        return float(self.model.body_dofs(state, self.handle)[2])
+        """Driven-handle rotation [rad] about the hinge axis, from the designed pose."""
+        return self.phi_offset + float(self.model.body_dofs(state, self.handle)[2])
+
+    def lam(self, phi: float) -> float:
+        """The load factor that prescribes handle rotation `phi` [rad]."""
+        return (phi - self.phi_offset) / self.phi_max
 
     def moment(self, state: State) -> float:
         """M = ∂Π/∂φ at fixed unknowns [N·mm/rad]: at an equilibrium, the moment driving the handle."""
@@ -99,6 +106,7 @@ def build_hinge_model(
     phi_max_deg: float = 120.0,
     rest: RestShape = "designed",
     attachment: Literal["pinned", "clamped"] = "pinned",
+    start: Literal["designed", "folded"] = "designed",
 ) -> HingeModel:
     """The paper's boundary conditions on `design` (see the module docstring).
 
@@ -107,6 +115,8 @@ def build_hinge_model(
         rest: "designed" (stress-free as designed) or "flat" (cut flat and forced into the handles:
             zero rest curvature, so the sheet is prestressed).
         attachment: "pinned" (the creases are free hinges, as in the paper) or "clamped".
+        start: the configuration at λ = 0: as designed, or the stretch-free folded state (panel reflected,
+            handle at its predicted rotation), to reach the folded branch without driving through the others.
     """
     if rest not in ("designed", "flat"):
         raise ValueError(f"rest must be 'designed' or 'flat', got {rest!r}")
@@ -126,7 +136,10 @@ def build_hinge_model(
     top = mesh.boundary_vertices(design.upper.name)
     point, axis = design.hinge_axis
     handle = PlanarRigidBody(axis, point, name="top_handle").prescribe_rotation(math.radians(phi_max_deg))
-    model = Model(shell)
+    if start not in ("designed", "folded"):
+        raise ValueError(f"start must be 'designed' or 'folded', got {start!r}")
+    folded = design.states[1] if start == "folded" else None
+    model = Model(shell, positions=None if folded is None else folded.panel_points)
     if attachment == "clamped":
         model.clamp(vertices=bottom)
     else:
@@ -137,4 +150,5 @@ def build_hinge_model(
         Probe("u1", body=handle, dof="u1"),
         Probe("u2", body=handle, dof="u2"),
     )
-    return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes)
+    offset = 0.0 if folded is None else folded.handle_rotation
+    return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset)

@@ -194,7 +194,7 @@ def physical_path(
             phi_now = hinge.phi(current.state)
             step = float(np.clip(target - phi_now, -math.radians(max_step_deg), math.radians(max_step_deg)))
             while True:
-                lam = (phi_now + step) / hinge.phi_max
+                lam = hinge.lam(phi_now + step)
                 result = _step(hinge, current.state, lam)
                 if result is not None:
                     current = _equilibrium(hinge, result[0], result[1], direction, threshold)

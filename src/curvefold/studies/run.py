@@ -3,8 +3,10 @@
 Results folder:
 
 * ``config.toml``: every option, defaults included (rerun with ``curvefold run --config config.toml``);
-* ``summary.json``: stable states of the unloaded structure (M = 0, stable with φ free), barriers, peak
-  moment, initial stiffness, snaps, branches, mesh, timings;
+* ``summary.json``: stable states of the unloaded structure (M = 0, stable with φ free) along the
+  physical path, the both-creases-folded state relaxed from the stretch-free prediction
+  (:mod:`curvefold.studies.folded_state`), barriers, peak moment, initial stiffness, snaps, branches,
+  mesh, timings;
 * ``equilibria.csv``: every equilibrium of the physical path;
 * ``states/point_XXXX.vtu`` + ``states.pvd``: the panel at each equilibrium with per-face stretching,
   bending and total energy densities [N·mm/mm²] (ParaView opens the .pvd as a time series in φ);
@@ -36,6 +38,7 @@ from pathlib import Path
 from curvefold import __version__
 from curvefold.designs.presets import PRESETS
 from curvefold.io.meshes import write_surface_mesh
+from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
@@ -269,6 +272,7 @@ def run_study(
         on_target=lambda k: checkpoint.append("targets", k),
         resume=resumed,
     )
+    folded = folded_rest_state(design)
     elapsed = time.perf_counter() - started
     rows = [_row(hinge, p) for p in path.points]
     stable = _stable_states(rows)
@@ -293,6 +297,7 @@ def run_study(
             "target_edge_mm": design.mesh_size,
         },
         "stable_states": stable,
+        "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
         "peak_moment": max(r["moment"] for r in loading),
         "initial_stiffness": first["moment"] / math.radians(first["phi_deg"]) if first else None,

@@ -1,0 +1,79 @@
+"""The both-creases-folded stable state, reached from the stretch-free prediction.
+
+Starting from the stretch-free folded state (panel reflected through the bottom crease plane, handle
+at φ_sf = 2·(180° − 2θ) on the reference), the shell is relaxed at that angle and the handle is then
+driven towards where the moment M = dE/dφ vanishes. The rest angle φ* (M = 0, dM/dφ > 0) is the
+stable pose of the released handle on the folded branch. As t → 0 the bending energy becomes negligible
+against stretching and φ* should approach φ_sf: the thickness study checks this trend.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from curvefold.designs.design import Design
+from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.physical_path import physical_path
+
+__all__ = ["FoldedRest", "folded_rest_state"]
+
+
+@dataclass(frozen=True)
+class FoldedRest:
+    """The released handle's pose on the folded branch.
+
+    Attributes:
+        phi_stretch_free_deg: the geometric prediction [deg].
+        phi_rest_deg: where M = 0 on the branch [deg] (None if not found within the search range).
+        energy, stretching, bending: at the rest angle [N·mm] (interpolated).
+        branch: fold label at the rest angle; moment_at_prediction: M at φ_sf [N·mm/rad].
+    """
+
+    phi_stretch_free_deg: float
+    phi_rest_deg: float | None
+    energy: float | None
+    stretching: float | None
+    bending: float | None
+    branch: str | None
+    moment_at_prediction: float
+
+
+def folded_rest_state(design: Design, search_deg: float = 40.0, max_step_deg: float = 1.0) -> FoldedRest:
+    """Relax the stretch-free folded state and find the handle's rest angle on that branch."""
+    hinge = build_hinge_model(design, phi_max_deg=90.0, start="folded")
+    phi_sf = math.degrees(hinge.phi_offset)
+    start = physical_path(hinge, [phi_sf])
+    m0 = hinge.moment(start.points[-1].state)
+    target = phi_sf - search_deg if m0 > 0 else phi_sf + search_deg
+    points = [start.points[-1]]
+
+    class _MomentChangedSignError(Exception):
+        pass
+
+    def watch(p) -> None:
+        points.append(p)
+        if (hinge.moment(points[-2].state) > 0) != (hinge.moment(p.state) > 0):
+            raise _MomentChangedSignError
+
+    start.targets_reached = 0
+    try:
+        physical_path(hinge, [target], max_step_deg=max_step_deg, on_point=watch, resume=start)
+    except _MomentChangedSignError:
+        a, b = points[-2], points[-1]
+        ma, mb = hinge.moment(a.state), hinge.moment(b.state)
+        w = ma / (ma - mb)
+
+        def mix(x: float, y: float) -> float:
+            return x + w * (y - x)
+
+        return FoldedRest(
+            phi_sf,
+            math.degrees(mix(a.phi, b.phi)),
+            mix(a.energy, b.energy),
+            mix(a.stretching, b.stretching),
+            mix(a.bending, b.bending),
+            a.branch,
+            m0,
+        )
+    return FoldedRest(phi_sf, None, None, None, None, None, m0)
