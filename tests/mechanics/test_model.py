@@ -82,6 +82,10 @@ def test_commit_keeps_positions_and_energy(rng):
     new = model.commit(st)
     np.testing.assert_allclose(model.reduction.full(new), model.reduction.full(st), atol=1e-12)
     assert np.all(new.q[-3:] == 0.0)
+    body = model.bodies[0]
+    R = model.body_rotation(new, body)
+    np.testing.assert_allclose(R, model.body_rotation(st, body), atol=1e-12)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
     assert model.energy(new) == pytest.approx(model.energy(st), rel=1e-12)
 
 

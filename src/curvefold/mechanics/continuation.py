@@ -41,7 +41,9 @@ _AXES = {"x": 0, "y": 1, "z": 2}
 class Probe:
     """A scalar read at every path point: a vertex displacement component, or a rigid-body DOF.
 
-    ``Probe("w_tip", vertex=12, component="z")`` or ``Probe("psi", body=handle, dof="psi")``.
+    ``Probe("w_tip", vertex=12, component="z")`` or ``Probe("psi", body=handle, dof="psi")``. On a 6-DOF
+    :class:`~.rigid_body.RigidBody` the rotation DOFs are incremental (zero after each commit); read its
+    attitude with :meth:`~.model.Model.body_rotation`.
     """
 
     name: str

@@ -281,6 +281,11 @@ class Model:
         """All DOFs of a body (free, fixed and prescribed) at the state; planar: (u1, u2, ψ)."""
         return self.reduction.body_p(state, self.bodies.index(body))
 
+    def body_rotation(self, state: State, body: _Body) -> NDArray[np.float64]:
+        """(3, 3) total rotation of a body (reference rotation included)."""
+        b = self.bodies.index(body)
+        return body.total_rotation(self.reduction.body_p(state, b), state.refs[b])
+
     def face_energies(self, state: State) -> FaceEnergies:
         """Per-face stretching and bending energies (and densities) at the state."""
         r = self.reduction

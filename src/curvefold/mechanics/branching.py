@@ -1,0 +1,388 @@
+"""Critical points on a traced path: detection, location, classification, branch switching.
+
+Along a :class:`~.continuation.Path` the inertia of the reduced Hessian ``H = ∂²Π/∂q²`` is known at every
+point. Where the number of negative eigenvalues changes between two consecutive points, an eigenvalue of ``H``
+has crossed zero in between: a **critical point**. Two kinds (for a one-parameter path ``(q(s), λ(s))``):
+
+* **limit point** (fold, snap-through): the load-factor component of the path tangent changes sign, dλ/ds = 0
+  at the point; there the critical mode does work against the load, ``φᵀ ∂r/∂λ ≠ 0``;
+* **bifurcation**: the inertia changes while λ keeps its direction; for a symmetric (pitchfork) bifurcation
+  ``φᵀ ∂r/∂λ = 0`` and another equilibrium branch crosses the path.
+
+**Location** (:func:`locate_critical_point`): between path points ``a`` and ``b`` the path is parameterised
+by ``s ∈ [0, 1]`` along the chord in the scaled variables ``ŷ = (q / s_q, λ)`` of the continuation: the point
+``ŷ(s)`` on the path is the solution of ``r(q, λ) = 0`` with the linear constraint
+``(ŷ_b − ŷ_a)ᵀ (ŷ − ŷ_a − s (ŷ_b − ŷ_a)) = 0`` (a hyperplane across the chord), which passes folds as well as
+bifurcations. The function whose root is sought is the crossing eigenvalue ``g(s)``: the smallest positive
+eigenvalue of ``H`` while the inertia is that of the side with fewer negative eigenvalues, the largest
+negative one otherwise — continuous, positive on one side, negative on the other. The bracket is kept by the
+inertia (robust) and shrunk by regula falsi with the Illinois modification (superlinear).
+
+**Branch switching** (:func:`switch_branch`): from a bifurcation ``(q_c, λ_c)`` with critical mode φ, the
+direction ``m = (φ / s_q, 0)`` made orthogonal to the primary tangent ``t`` (scaled variables) and the
+constraint ``mᵀ (ŷ − ŷ_c) = ε`` with λ free; this hyperplane does not contain the primary path near the
+critical point (the primary path leaves along t ⊥ m), so Newton lands on the other branch.
+
+Limitation: the chord interpolates the reduced unknowns ``q`` between two committed states, so models with
+6-DOF :class:`~.rigid_body.RigidBody` objects (whose rotation unknowns are incremental, reset by each commit)
+are not supported by the location step; vertex, edge-angle and planar-body unknowns are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from .continuation import ContinuationOptions, Path, PathPoint, Probe, continuation
+from .linalg import Inertia, SingularMatrixError, factorize, smallest_eigenpairs
+from .model import Evaluation, Model, State
+
+
+@dataclass
+class CriticalPoint:
+    """A located critical point of an equilibrium path.
+
+    * ``kind``: ``"limit"`` or ``"bifurcation"``;
+    * ``lam``: load factor λ_c [-]; ``state``: the equilibrium there (reduced unknowns, see :class:`State`);
+    * ``eigenvalue``: the crossing eigenvalue of the reduced Hessian at ``state`` [N/mm for position
+      unknowns] (≈ 0 to the location tolerance); ``eigenvector``: its unit eigenvector φ, shape (n_q,);
+    * ``segment``: index i of the path segment (points i, i + 1) that contained it;
+    * ``inertia_before`` / ``inertia_after``: inertia at points i and i + 1;
+    * ``multiplicity``: change in the number of negative eigenvalues (2 for a double eigenvalue crossing);
+    * ``load_sensitivity``: ``φᵀ ∂r/∂λ / ‖∂r/∂λ‖`` [-], ≈ 0 at a symmetric bifurcation, O(1) at a fold;
+    * ``tangent``: unit tangent of the traced path at the point in scaled variables ``(q / q_scale, λ)``,
+      shape (n_q + 1,), interpolated between the two path points' tangents (chord if they have none);
+    * ``q_scale``: the path's scale s_q [mm per unit λ]; ``converged``: the location met its tolerance;
+      ``iterations``: location iterations.
+    """
+
+    kind: str
+    lam: float
+    state: State
+    eigenvalue: float
+    eigenvector: NDArray[np.float64]
+    segment: int
+    inertia_before: Inertia
+    inertia_after: Inertia
+    multiplicity: int
+    load_sensitivity: float
+    tangent: NDArray[np.float64]
+    q_scale: float
+    converged: bool
+    iterations: int
+
+
+@dataclass
+class LocateOptions:
+    """Tolerances of :func:`locate_critical_point`.
+
+    ``eig_tol``: stop when ``|g| ≤ eig_tol · max|H_ij|``; ``s_tol``: or when the bracket in the chord
+    parameter s is shorter than this; ``max_iter``: location iterations; ``rtol``/``atol``: residual
+    tolerance of the constrained Newton corrector (as in :class:`~.newton.NewtonOptions`); ``max_corrector``:
+    its iterations; ``n_eigenpairs``: eigenpairs nearest zero computed per point (sparse case).
+    """
+
+    eig_tol: float = 1e-10
+    s_tol: float = 1e-10
+    max_iter: int = 40
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_corrector: int = 25
+    n_eigenpairs: int = 6
+
+
+# ---------------------------------------------------------------------------------------------- helpers
+def _tolerance(ev: Evaluation, lam: float, rtol: float, atol: float) -> float:
+    # the same force scale as newton.py's convergence test (loads and internal forces), plus round-off
+    return rtol * max(abs(lam) * float(np.linalg.norm(ev.dr_dlam)), ev.force_scale) + atol + ev.roundoff
+
+
+def constrained_solve(
+    model: Model,
+    guess: State,
+    c_q: NDArray[np.float64],
+    c_lam: float,
+    target: float,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_iter: int = 25,
+) -> tuple[State, Evaluation] | None:
+    """Equilibrium with one linear constraint: ``r(q, λ) = 0`` and ``c_qᵀ q + c_λ λ = target``.
+
+    Newton on the bordered system ``[[H, ∂r/∂λ], [c_qᵀ, c_λ]] (Δq, Δλ) = −(r, c)`` (unsymmetric, SuperLU with
+    pivoting: it stays regular where H is singular as long as the constraint is transversal to the path).
+    Step halving on ``‖(r, c)‖`` guards the first iterations. Returns (state, evaluation with Hessian and
+    ∂r/∂λ) or None if it does not converge in ``max_iter`` iterations.
+    """
+    st = guess.copy()
+    scale = max(float(np.linalg.norm(c_q)), abs(c_lam), 1e-300)
+    last = np.inf
+    ev = model.evaluate(st, hessian=True, dr_dlam=True)
+    for _ in range(max_iter + 1):
+        r = ev.residual
+        c = float(c_q @ st.q + c_lam * st.lam - target)
+        tol = _tolerance(ev, st.lam, rtol, atol)
+        small = last <= 1e-8 * (1.0 + float(np.linalg.norm(st.q))) + 1e-12 * abs(st.lam)
+        if np.linalg.norm(r) <= tol and abs(c) <= 1e-10 * scale * (1.0 + np.linalg.norm(st.q)) and small:
+            return st, ev
+        K = sp.bmat(
+            [[ev.hessian, sp.csr_matrix(ev.dr_dlam[:, None])], [sp.csr_matrix(c_q[None, :]), c_lam]],
+            format="csc",
+        )
+        try:
+            sol = spla.splu(K).solve(-np.concatenate([r, [c]]))
+        except RuntimeError:
+            return None
+        if not np.all(np.isfinite(sol)):
+            return None
+        merit0 = float(np.linalg.norm(r)) + abs(c) * tol / scale
+        alpha = 1.0
+        for _ in range(8):  # accept the full step unless it makes things much worse (far from the path)
+            trial = State(st.q + alpha * sol[:-1], st.lam + alpha * sol[-1], st.refs)
+            ev_t = model.evaluate(trial, hessian=True, dr_dlam=True)
+            if np.isfinite(ev_t.energy) and np.linalg.norm(ev_t.residual) <= 10.0 * merit0 + tol:
+                break
+            alpha *= 0.5
+        else:
+            return None
+        st, ev = trial, ev_t
+        last = alpha * float(np.linalg.norm(sol[:-1]))
+    return None
+
+
+def _eigen_near_zero(H: sp.spmatrix, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Eigenpairs of H nearest zero, ascending: all of them for small matrices (dense), else k by
+    shift-invert (``smallest_eigenpairs``, shift just below zero)."""
+    n = H.shape[0]
+    if n <= 200:  # smallest_eigenpairs returns the algebraically smallest here, not the ones nearest zero
+        return np.linalg.eigh(H.toarray())
+    return smallest_eigenpairs(H, k)
+
+
+def _crossing(H: sp.spmatrix, n_lo: int, k: int) -> tuple[float, NDArray[np.float64], Inertia | None]:
+    """The crossing eigenvalue g and its eigenvector: smallest positive eigenvalue if the inertia has at most
+    ``n_lo`` negative eigenvalues (the side before the crossing), largest negative one otherwise."""
+    try:
+        inertia = factorize(H).inertia
+    except SingularMatrixError:
+        inertia = None
+    w, v = _eigen_near_zero(H, k)
+    neg = inertia.negative if inertia is not None else int(np.sum(w < 0))
+    if neg <= n_lo:
+        pos = np.flatnonzero(w >= 0)
+        i = pos[0] if len(pos) else int(np.argmin(np.abs(w)))
+    else:
+        negs = np.flatnonzero(w < 0)
+        i = negs[-1] if len(negs) else int(np.argmin(np.abs(w)))
+    return float(w[i]), v[:, i].copy(), inertia
+
+
+def _scaled(state: State, s_q: float) -> NDArray[np.float64]:
+    return np.concatenate([state.q / s_q, [state.lam]])
+
+
+def _path_scale(path: Path) -> float:
+    """s_q of the path; a load-control path has none (1.0 and no tangents): use ‖Δq‖/|Δλ| of its first step."""
+    if path.points and path.points[0].tangent is not None:
+        return path.q_scale
+    for a, b in zip(path.points[:-1], path.points[1:]):
+        dl = abs(b.lam - a.lam)
+        if dl > 0:
+            return max(float(np.linalg.norm(b.state.q - a.state.q)) / dl, 1e-12)
+    return 1.0
+
+
+# ---------------------------------------------------------------------------------------------- location
+def locate_critical_point(
+    model: Model, a: PathPoint, b: PathPoint, q_scale: float, options: LocateOptions | None = None
+) -> tuple[State, float, NDArray[np.float64], int, bool]:
+    """Locate the zero crossing of an eigenvalue of H between path points ``a`` and ``b`` (whose inertias
+    differ). Returns (state, eigenvalue, unit eigenvector (n_q,), iterations, converged). See the module
+    docstring for the parameterisation and the function g(s)."""
+    opts = options or LocateOptions()
+    n_lo = min(a.inertia.negative, b.inertia.negative)
+    mult = abs(a.inertia.negative - b.inertia.negative)
+    k = opts.n_eigenpairs + mult
+    ya, yb = _scaled(a.state, q_scale), _scaled(b.state, q_scale)
+    chord = yb - ya
+    n = len(a.state.q)
+    c_q, c_lam = chord[:n] / q_scale, float(chord[n])
+
+    def at(s: float, guess: State):
+        target = float(chord @ (ya + s * chord) - 0.0)
+        # chordᵀ ŷ = chordᵀ ŷ(s) written in the unscaled unknowns: c_qᵀ q + c_λ λ = target
+        out = constrained_solve(model, guess, c_q, c_lam, target, opts.rtol, opts.atol, opts.max_corrector)
+        if out is None:
+            return None
+        st, ev = out
+        scale = abs(ev.hessian).max()
+        g, phi, _ = _crossing(ev.hessian, n_lo, k)
+        return st, g, phi, scale
+
+    H_a = model.evaluate(a.state, hessian=True).hessian
+    H_b = model.evaluate(b.state, hessian=True).hessian
+    g_a, phi_a, _ = _crossing(H_a, n_lo, k)
+    g_b, phi_b, _ = _crossing(H_b, n_lo, k)
+    s_a, s_b = 0.0, 1.0
+    best = (a.state, g_a, phi_a) if abs(g_a) <= abs(g_b) else (b.state, g_b, phi_b)
+    side, it = 0, 0  # Illinois: halve the stale end's value when the same end is kept twice
+    scale = abs(H_a).max()
+    for it in range(1, opts.max_iter + 1):
+        if abs(best[1]) <= opts.eig_tol * scale or s_b - s_a <= opts.s_tol:
+            return best[0], best[1], best[2], it - 1, True
+        s = s_a + (s_b - s_a) * g_a / (g_a - g_b) if g_a != g_b else 0.5 * (s_a + s_b)
+        s = float(np.clip(s, s_a + 1e-3 * (s_b - s_a), s_b - 1e-3 * (s_b - s_a)))  # stay inside the bracket
+        # predictor: linear interpolation of the path between a and b at s
+        guess = State((1 - s) * a.state.q + s * b.state.q, (1 - s) * a.state.lam + s * b.state.lam, a.state.refs)
+        out = at(s, guess)
+        if out is None:  # the corrector failed (should not on a short segment): plain bisection point
+            s = 0.5 * (s_a + s_b)
+            guess = State((1 - s) * a.state.q + s * b.state.q, (1 - s) * a.state.lam + s * b.state.lam, a.state.refs)
+            out = at(s, guess)
+            if out is None:
+                return best[0], best[1], best[2], it, False
+        st, g, phi, scale = out
+        if abs(g) < abs(best[1]):
+            best = (st, g, phi)
+        if (g > 0) == (g_a > 0):
+            s_a, g_a = s, g
+            if side == -1:
+                g_b *= 0.5
+            side = -1
+        else:
+            s_b, g_b = s, g
+            if side == 1:
+                g_a *= 0.5
+            side = 1
+    return best[0], best[1], best[2], opts.max_iter, False
+
+
+def detect_critical_points(
+    model: Model, path: Path, options: LocateOptions | None = None
+) -> list[CriticalPoint]:
+    """Critical points along a traced path, located and classified (module docstring).
+
+    A segment ``(points[i], points[i+1])`` holds one when the numbers of negative eigenvalues differ. It is a
+    limit point when the λ components of the two tangents have opposite signs (the path turned back in λ),
+    a bifurcation otherwise. Paths without tangents (``load_control``) never turn in λ, so their critical
+    points are classified by the load sensitivity ``|φᵀ ∂r/∂λ| / ‖∂r/∂λ‖ > 1e-3`` (limit) instead.
+    Returns the critical points in path order; segments without inertia (singular Hessian at a path point)
+    are skipped.
+    """
+    out: list[CriticalPoint] = []
+    s_q = _path_scale(path)
+    pts = path.points
+    for i in range(len(pts) - 1):
+        a, b = pts[i], pts[i + 1]
+        if a.inertia is None or b.inertia is None or a.inertia.negative == b.inertia.negative:
+            continue
+        state, eig, phi, its, ok = locate_critical_point(model, a, b, s_q, options)
+        ev = model.evaluate(state, hessian=False, dr_dlam=True)
+        r_lam = ev.dr_dlam
+        sens = float(phi @ r_lam / max(np.linalg.norm(r_lam), 1e-300))
+        # tangent at the critical point: interpolate the path tangents (chord if there are none)
+        ya, yb = _scaled(a.state, s_q), _scaled(b.state, s_q)
+        if a.tangent is not None and b.tangent is not None:
+            yc = _scaled(state, s_q)
+            w = float(np.clip(np.linalg.norm(yc - ya) / max(np.linalg.norm(yb - ya), 1e-300), 0.0, 1.0))
+            t = (1 - w) * a.tangent + w * b.tangent
+            if np.linalg.norm(t) < 1e-12:
+                t = yb - ya
+            turned = a.tangent[-1] * b.tangent[-1] < 0.0
+        else:
+            t = yb - ya
+            turned = abs(sens) > 1e-3
+        t = t / np.linalg.norm(t)
+        out.append(
+            CriticalPoint(
+                kind="limit" if turned else "bifurcation",
+                lam=float(state.lam),
+                state=state,
+                eigenvalue=eig,
+                eigenvector=phi / np.linalg.norm(phi),
+                segment=i,
+                inertia_before=a.inertia,
+                inertia_after=b.inertia,
+                multiplicity=abs(a.inertia.negative - b.inertia.negative),
+                load_sensitivity=sens,
+                tangent=t,
+                q_scale=s_q,
+                converged=ok,
+                iterations=its,
+            )
+        )
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- switching
+def _default_amplitude(model: Model) -> float:
+    X = model.shell.rest_positions
+    return 0.01 * float(np.linalg.norm(X.max(axis=0) - X.min(axis=0)))
+
+
+def switch_branch(
+    model: Model,
+    critical: CriticalPoint,
+    direction: float = 1.0,
+    amplitude: float | None = None,
+    rtol: float = 1e-10,
+    max_iter: int = 30,
+) -> State:
+    """First equilibrium of the branch leaving a bifurcation along ``direction · φ``.
+
+    ``amplitude`` [units of q, mm for positions; default 1 % of the mesh's bounding-box diagonal] is the
+    distance from the critical point along φ (made orthogonal to the primary tangent in the scaled
+    variables). Solves ``r = 0`` with ``mᵀ (ŷ − ŷ_c) = ±amplitude / s_q``, λ free (module docstring). Raises
+    ``RuntimeError`` if the constrained Newton fails, or if it lands back on the primary path (component of
+    ``q − q_c`` along φ below 10 % of the amplitude). For a limit point there is no other branch: refused.
+    """
+    if critical.kind != "bifurcation":
+        raise ValueError(f"switch_branch needs a bifurcation; this critical point is a {critical.kind} point")
+    amp = _default_amplitude(model) if amplitude is None else float(amplitude)
+    s_q, n = critical.q_scale, len(critical.state.q)
+    t = critical.tangent
+    m = np.concatenate([critical.eigenvector / s_q, [0.0]])
+    m -= (m @ t) * t  # orthogonal to the primary path: the hyperplane then excludes it near the point
+    m /= np.linalg.norm(m)
+    eps = np.sign(direction) * amp / s_q  # scaled distance along m
+    yc = _scaled(critical.state, s_q)
+    c_q, c_lam = m[:n] / s_q, float(m[n])
+    target = float(m @ yc + eps)
+    guess = State(critical.state.q + eps * m[:n] * s_q, critical.state.lam + eps * m[n], critical.state.refs)
+    out = constrained_solve(model, guess, c_q, c_lam, target, rtol=rtol, max_iter=max_iter)
+    if out is None:
+        raise RuntimeError(
+            f"branch switching at λ = {critical.lam:.6g} failed: the constrained Newton did not converge "
+            f"(amplitude {amp:g}); try a smaller amplitude"
+        )
+    st, _ = out
+    along = float(critical.eigenvector @ (st.q - critical.state.q))
+    if abs(along) < 0.1 * amp:
+        raise RuntimeError("branch switching returned to the primary path (no displacement along the mode)")
+    return model.commit(st)
+
+
+def trace_branch(
+    model: Model,
+    critical: CriticalPoint,
+    direction: float = 1.0,
+    options: ContinuationOptions | None = None,
+    probes: list[Probe] | tuple = (),
+    amplitude: float | None = None,
+) -> Path:
+    """Continuation along the branch leaving a bifurcation along ``direction · φ``.
+
+    The start is :func:`switch_branch`'s state; its tangent is the chord from the critical point (scaled
+    variables, the primary path's s_q), oriented away from the critical point, so the tracer moves away from
+    the bifurcation whatever the sign of dλ/ds on the branch. Returns the :class:`Path` (its first point is
+    the switched state; the critical point itself is not included)."""
+    st = switch_branch(model, critical, direction, amplitude)
+    s_q = critical.q_scale
+    t = _scaled(st, s_q) - _scaled(critical.state, s_q)
+    t /= np.linalg.norm(t)
+    start = PathPoint(st.lam, st, 0.0, 0.0, 0.0, None, {}, t, 0, s_q)
+    return continuation(model, options or ContinuationOptions(), probes, start=start)
