@@ -128,3 +128,44 @@ def test_example_cantilever_runs():
     main = runpy.run_path(str(example))["main"]
     out = main(nx=16, ny=1)
     assert out["W"] == pytest.approx(6.6996, rel=0.02)
+
+
+def _strip_with_handle(nx=24):
+    """Strip L = 12, b = 1, t = 0.1, E = 1.2e6, ν = 0 clamped at x = 0, a planar handle clamped to the tip
+    edge."""
+    from curvefold.mechanics import PlanarRigidBody
+
+    V, F = meshes.rectangle(12.0, 1.0, nx, 1)
+    model = Model(Shell(V, F, 0.1, Material(1.2e6, 0.0)))
+    model.clamp(vertices=np.flatnonzero(np.isclose(V[:, 0], 0.0)))
+    tip = np.flatnonzero(np.isclose(V[:, 0], 12.0))
+    handle = model.attach(PlanarRigidBody(axis=[0, 1, 0], center=[12.0, 0.5, 0.0]), tip, clamp=True)
+    return model, handle
+
+
+def test_end_moment_rolls_a_strip_through_a_full_circle():
+    """M = 2π EI/L closes the strip into a circle: ψ = −2π, tip back at the root (coarse 24×1 mesh: 2 %)."""
+    from curvefold.mechanics import load_control
+
+    model, handle = _strip_with_handle()
+    EI = 1.2e6 * 0.1**3 / 12
+    handle.add_moment(-2 * np.pi * EI / 12.0)
+    probes = [Probe("psi", body=handle, dof="psi"), Probe("u", body=handle, dof="u1")]
+    path = load_control(model, np.linspace(0.125, 1.0, 8), probes)
+    end = path.points[-1]
+    assert end.probes["psi"] == pytest.approx(-2 * np.pi, rel=0.02)
+    assert np.linalg.norm(model.positions(end.state)[-1] - [0.0, 1.0, 0.0]) < 0.02 * 12.0
+    assert all(p.inertia.negative == 0 for p in path.points)
+
+
+def test_prescribed_handle_rotation_with_free_translations_is_pure_bending():
+    """Rotating the handle by ψ with its translations free bends the strip uniformly: U_B = EI ψ²/(2L)."""
+    model, handle = _strip_with_handle()
+    psi = np.pi / 2
+    handle.prescribe_rotation(psi)
+    res = solve(model, lam=1.0, n_steps=4)
+    fe = model.face_energies(res.state)
+    EI = 1.2e6 * 0.1**3 / 12
+    assert fe.bending.sum() == pytest.approx(EI * psi**2 / (2 * 12.0), rel=0.01)
+    assert fe.stretching.sum() < 1e-3 * fe.bending.sum()
+    assert model.body_dofs(res.state, handle)[2] == pytest.approx(psi, rel=1e-12)
