@@ -104,6 +104,14 @@ def test_arclength_passes_the_limit_point_of_a_snapping_arch():
     assert np.all(np.diff(w) < 0), "the crest moves down monotonically through the fold"
     assert np.all(neg[:k] == 0) and np.all(neg[k + 1 :] >= 1), "stable before the fold, unstable after"
     assert lam[-1] < lam[k] - 0.1
+    # Newton on ‖r‖ converges to an unstable equilibrium from a perturbed start
+    from curvefold.mechanics import newton
+
+    unstable = path.points[k + 3].state.copy()
+    unstable.q = unstable.q * (1 + 1e-3)
+    res = newton(model, unstable, NewtonOptions(merit="residual"))
+    assert res.converged and res.factorization.inertia.negative >= 1
+    np.testing.assert_allclose(res.state.q, path.points[k + 3].state.q, atol=1e-6 * np.abs(unstable.q).max())
     cols = path.columns()
     assert set(cols) >= {"lam", "stretching", "bending", "potential", "n_negative", "w"}
     assert np.all(cols["stretching"] >= 0) and np.all(cols["bending"] >= 0)
