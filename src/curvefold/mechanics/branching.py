@@ -80,13 +80,14 @@ class CriticalPoint:
 class LocateOptions:
     """Tolerances of :func:`locate_critical_point`.
 
-    ``eig_tol``: stop when ``|g| ≤ eig_tol · max|H_ij|``; ``s_tol``: or when the bracket in the chord
+    ``eig_tol``: stop when ``|g| ≤ eig_tol · (|g_a| + |g_b|)`` (the crossing eigenvalue against its change
+    over the segment); ``s_tol``: or when the bracket in the chord
     parameter s is shorter than this; ``max_iter``: location iterations; ``rtol``/``atol``: residual
     tolerance of the constrained Newton corrector (as in :class:`~.newton.NewtonOptions`); ``max_corrector``:
     its iterations; ``n_eigenpairs``: eigenpairs nearest zero computed per point (sparse case).
     """
 
-    eig_tol: float = 1e-10
+    eig_tol: float = 1e-8
     s_tol: float = 1e-10
     max_iter: int = 40
     rtol: float = 1e-10
@@ -130,7 +131,10 @@ def constrained_solve(
         if np.linalg.norm(r) <= tol and abs(c) <= 1e-10 * scale * (1.0 + np.linalg.norm(st.q)) and small:
             return st, ev
         K = sp.bmat(
-            [[ev.hessian, sp.csr_matrix(ev.dr_dlam[:, None])], [sp.csr_matrix(c_q[None, :]), c_lam]],
+            [
+                [ev.hessian, sp.csr_matrix(ev.dr_dlam[:, None])],
+                [sp.csr_matrix(c_q[None, :]), sp.csr_matrix([[c_lam]])],
+            ],
             format="csc",
         )
         try:
@@ -186,10 +190,10 @@ def _scaled(state: State, s_q: float) -> NDArray[np.float64]:
 
 
 def _path_scale(path: Path) -> float:
-    """s_q of the path; a load-control path has none (1.0 and no tangents): use ‖Δq‖/|Δλ| of its first step."""
+    """s_q of the path; a load-control path has none (1.0, no tangents): ‖Δq‖/|Δλ| of its first step."""
     if path.points and path.points[0].tangent is not None:
         return path.q_scale
-    for a, b in zip(path.points[:-1], path.points[1:]):
+    for a, b in zip(path.points[:-1], path.points[1:], strict=True):
         dl = abs(b.lam - a.lam)
         if dl > 0:
             return max(float(np.linalg.norm(b.state.q - a.state.q)) / dl, 1e-12)
@@ -212,16 +216,20 @@ def locate_critical_point(
     n = len(a.state.q)
     c_q, c_lam = chord[:n] / q_scale, float(chord[n])
 
+    def interp(s: float) -> State:
+        return State(
+            (1 - s) * a.state.q + s * b.state.q, (1 - s) * a.state.lam + s * b.state.lam, a.state.refs
+        )
+
     def at(s: float, guess: State):
-        target = float(chord @ (ya + s * chord) - 0.0)
+        target = float(chord @ (ya + s * chord))
         # chordᵀ ŷ = chordᵀ ŷ(s) written in the unscaled unknowns: c_qᵀ q + c_λ λ = target
         out = constrained_solve(model, guess, c_q, c_lam, target, opts.rtol, opts.atol, opts.max_corrector)
         if out is None:
             return None
         st, ev = out
-        scale = abs(ev.hessian).max()
         g, phi, _ = _crossing(ev.hessian, n_lo, k)
-        return st, g, phi, scale
+        return st, g, phi
 
     H_a = model.evaluate(a.state, hessian=True).hessian
     H_b = model.evaluate(b.state, hessian=True).hessian
@@ -230,22 +238,20 @@ def locate_critical_point(
     s_a, s_b = 0.0, 1.0
     best = (a.state, g_a, phi_a) if abs(g_a) <= abs(g_b) else (b.state, g_b, phi_b)
     side, it = 0, 0  # Illinois: halve the stale end's value when the same end is kept twice
-    scale = abs(H_a).max()
+    scale = abs(g_a) + abs(g_b)  # the eigenvalue's change over the segment: its natural scale
     for it in range(1, opts.max_iter + 1):
         if abs(best[1]) <= opts.eig_tol * scale or s_b - s_a <= opts.s_tol:
             return best[0], best[1], best[2], it - 1, True
         s = s_a + (s_b - s_a) * g_a / (g_a - g_b) if g_a != g_b else 0.5 * (s_a + s_b)
         s = float(np.clip(s, s_a + 1e-3 * (s_b - s_a), s_b - 1e-3 * (s_b - s_a)))  # stay inside the bracket
         # predictor: linear interpolation of the path between a and b at s
-        guess = State((1 - s) * a.state.q + s * b.state.q, (1 - s) * a.state.lam + s * b.state.lam, a.state.refs)
-        out = at(s, guess)
+        out = at(s, interp(s))
         if out is None:  # the corrector failed (should not on a short segment): plain bisection point
             s = 0.5 * (s_a + s_b)
-            guess = State((1 - s) * a.state.q + s * b.state.q, (1 - s) * a.state.lam + s * b.state.lam, a.state.refs)
-            out = at(s, guess)
+            out = at(s, interp(s))
             if out is None:
                 return best[0], best[1], best[2], it, False
-        st, g, phi, scale = out
+        st, g, phi = out
         if abs(g) < abs(best[1]):
             best = (st, g, phi)
         if (g > 0) == (g_a > 0):
@@ -373,15 +379,18 @@ def trace_branch(
     options: ContinuationOptions | None = None,
     probes: list[Probe] | tuple = (),
     amplitude: float | None = None,
+    q_scale: float | None = None,
 ) -> Path:
     """Continuation along the branch leaving a bifurcation along ``direction · φ``.
 
-    The start is :func:`switch_branch`'s state; its tangent is the chord from the critical point (scaled
-    variables, the primary path's s_q), oriented away from the critical point, so the tracer moves away from
-    the bifurcation whatever the sign of dλ/ds on the branch. Returns the :class:`Path` (its first point is
-    the switched state; the critical point itself is not included)."""
+    The start is :func:`switch_branch`'s state; its tangent is the chord from the critical point in scaled
+    variables ``(q / q_scale, λ)``, oriented away from the critical point, so the tracer moves away from the
+    bifurcation whatever the sign of dλ/ds on the branch. ``q_scale`` [mm per unit λ] defaults to the mesh's
+    bounding-box diagonal, not the primary path's s_q: a secondary branch moves mostly in q (a buckling mode)
+    at nearly constant λ, where the primary path's small s_q would make the steps in q minute. Returns the
+    :class:`Path` (its first point is the switched state; the critical point itself is not included)."""
     st = switch_branch(model, critical, direction, amplitude)
-    s_q = critical.q_scale
+    s_q = 100.0 * _default_amplitude(model) if q_scale is None else float(q_scale)
     t = _scaled(st, s_q) - _scaled(critical.state, s_q)
     t /= np.linalg.norm(t)
     start = PathPoint(st.lam, st, 0.0, 0.0, 0.0, None, {}, t, 0, s_q)
