@@ -8,6 +8,8 @@ small state machine on (state, shift σ):
    d = −(H + σI)⁻¹ r is then a descent direction;
 3. backtrack on the energy (Armijo); on success lower σ (σ ← σ/4, and to 0 below σ₀);
 4. stop when ‖r‖ is within tolerance, σ = 0 and H itself has no negative eigenvalue: a stable equilibrium.
+   Near the minimum the energy stops resolving steps (its change falls below round-off); steps are then
+   judged by the residual, and a residual that cannot be lowered within 1e3× the tolerance is its floor.
    If ‖r‖ is small but H is indefinite (a saddle), step along the most negative eigenvector downhill.
 
 The shift is a Levenberg–Marquardt regularisation of the global step, not a projection of element
@@ -108,12 +110,17 @@ def minimize(
                 accepted = trial
                 break
             alpha *= 0.5
-        if accepted is None:
-            if rn <= 1e3 * tol:
-                # the energy is flat to round-off here; trust the residual
-                sigma = max(4.0 * sigma, sigma0)
-                continue
-            raise MinimizationDidNotConverge("no descent step found (line search failed)", st, history)
+        unresolved = accepted is None or abs(e_trial - ev.energy) <= 1e-14 * max(abs(ev.energy), 1e-300)
+        if unresolved:
+            # the energy no longer resolves the step (its change is below round-off): judge by the residual
+            trial = State(st.q + d, st.lam, st.refs)
+            if float(np.linalg.norm(model.evaluate(trial, hessian=False).residual)) < 0.5 * rn:
+                accepted = trial
+            elif sigma == 0.0 and rn <= 1e3 * tol:
+                # positive definite H and a residual at its round-off floor: this is the minimum
+                return MinimizeResult(model.commit(st), fac.inertia, ev.energy, it, history)
+            elif accepted is None:
+                raise MinimizationDidNotConverge("no descent step found (line search failed)", st, history)
         st = model.commit(accepted)
         sigma = sigma / 4.0 if sigma > 4.0 * sigma0 else 0.0
     raise MinimizationDidNotConverge(f"no stable equilibrium within {max_iter} iterations", st, history)

@@ -23,6 +23,7 @@ from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, 
 __all__ = ["HingeModel", "build_hinge_model"]
 
 RestShape = Literal["designed", "flat"]
+Start = Literal["designed", "folded", "pseudocrease-upper", "pseudocrease-lower"]
 
 
 @dataclass
@@ -106,7 +107,7 @@ def build_hinge_model(
     phi_max_deg: float = 120.0,
     rest: RestShape = "designed",
     attachment: Literal["pinned", "clamped"] = "pinned",
-    start: Literal["designed", "folded"] = "designed",
+    start: Start = "designed",
 ) -> HingeModel:
     """The paper's boundary conditions on `design` (see the module docstring).
 
@@ -115,8 +116,9 @@ def build_hinge_model(
         rest: "designed" (stress-free as designed) or "flat" (cut flat and forced into the handles:
             zero rest curvature, so the sheet is prestressed).
         attachment: "pinned" (the creases are free hinges, as in the paper) or "clamped".
-        start: the configuration at λ = 0: as designed, or the stretch-free folded state (panel reflected,
-            handle at its predicted rotation), to reach the folded branch without driving through the others.
+        start: the configuration at λ = 0: as designed, the stretch-free folded state (panel reflected,
+            handle at its predicted rotation), or the sharp-pseudocrease model with the upper or lower crease
+            folded — to reach a branch without driving through the others.
     """
     if rest not in ("designed", "flat"):
         raise ValueError(f"rest must be 'designed' or 'flat', got {rest!r}")
@@ -136,10 +138,8 @@ def build_hinge_model(
     top = mesh.boundary_vertices(design.upper.name)
     point, axis = design.hinge_axis
     handle = PlanarRigidBody(axis, point, name="top_handle").prescribe_rotation(math.radians(phi_max_deg))
-    if start not in ("designed", "folded"):
-        raise ValueError(f"start must be 'designed' or 'folded', got {start!r}")
-    folded = design.states[1] if start == "folded" else None
-    model = Model(shell, positions=None if folded is None else folded.panel_points)
+    positions, offset = _start_configuration(design, start)
+    model = Model(shell, positions=positions)
     if attachment == "clamped":
         model.clamp(vertices=bottom)
     else:
@@ -150,5 +150,24 @@ def build_hinge_model(
         Probe("u1", body=handle, dof="u1"),
         Probe("u2", body=handle, dof="u2"),
     )
-    offset = 0.0 if folded is None else folded.handle_rotation
     return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset)
+
+
+def _start_configuration(design: Design, start: Start) -> tuple[np.ndarray | None, float]:
+    """Panel vertex positions (n, 3) [mm] and handle rotation [rad] of a starting configuration."""
+    if start == "designed":
+        return None, 0.0
+    if start == "folded":
+        folded = design.states[1]
+        return folded.panel_points, folded.handle_rotation
+    if start in ("pseudocrease-upper", "pseudocrease-lower"):
+        from curvefold.geometry.pseudocrease import pseudocrease_state
+        from curvefold.geometry.rigid import signed_rotation_angle
+
+        state = pseudocrease_state(
+            design.surface, design.lower, design.upper, start.split("-")[1], design.panel_mesh.vertices
+        )
+        return state.panel_points, signed_rotation_angle(state.handle_pose, design.hinge_axis[1])
+    raise ValueError(
+        f"start must be one of designed, folded, pseudocrease-upper, pseudocrease-lower; got {start!r}"
+    )
