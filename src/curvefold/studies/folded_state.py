@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 from curvefold.designs.design import Design
-from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.hinge import Attachment, RestShape, build_hinge_model
 from curvefold.studies.physical_path import physical_path
 
 __all__ = ["FoldedRest", "folded_rest_state"]
@@ -39,9 +39,18 @@ class FoldedRest:
     moment_at_prediction: float
 
 
-def folded_rest_state(design: Design, search_deg: float = 40.0, max_step_deg: float = 1.0) -> FoldedRest:
-    """Relax the stretch-free folded state and find the handle's rest angle on that branch."""
-    hinge = build_hinge_model(design, phi_max_deg=90.0, start="folded")
+def folded_rest_state(
+    design: Design,
+    rest: RestShape = "designed",
+    attachment: Attachment = "pinned",
+    search_deg: float = 40.0,
+    max_step_deg: float = 1.0,
+) -> FoldedRest:
+    """Relax the stretch-free folded state and find the handle's rest angle on that branch.
+
+    `rest` and `attachment` are as in :func:`curvefold.studies.hinge.build_hinge_model`.
+    """
+    hinge = build_hinge_model(design, phi_max_deg=90.0, rest=rest, attachment=attachment, start="folded")
     phi_sf = math.degrees(hinge.phi_offset)
     start = physical_path(hinge, [phi_sf])
     m0 = hinge.moment(start.points[-1].state)

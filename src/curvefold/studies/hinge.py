@@ -23,6 +23,7 @@ from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, 
 __all__ = ["HingeModel", "build_hinge_model"]
 
 RestShape = Literal["designed", "flat"]
+Attachment = Literal["pinned", "clamped"]
 Start = Literal["designed", "folded", "pseudocrease-upper", "pseudocrease-lower"]
 
 
@@ -106,7 +107,7 @@ def build_hinge_model(
     design: Design,
     phi_max_deg: float = 120.0,
     rest: RestShape = "designed",
-    attachment: Literal["pinned", "clamped"] = "pinned",
+    attachment: Attachment = "pinned",
     start: Start = "designed",
 ) -> HingeModel:
     """The paper's boundary conditions on `design` (see the module docstring).

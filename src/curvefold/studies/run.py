@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
 
+import numpy as np
+
 from curvefold import __version__
 from curvefold.designs.presets import PRESETS
 from curvefold.io.meshes import write_surface_mesh
@@ -272,7 +274,7 @@ def run_study(
         on_target=lambda k: checkpoint.append("targets", k),
         resume=resumed,
     )
-    folded = folded_rest_state(design)
+    folded = folded_rest_state(design, used.rest, used.attachment)
     elapsed = time.perf_counter() - started
     rows = [_row(hinge, p) for p in path.points]
     stable = _stable_states(rows)
@@ -296,6 +298,7 @@ def run_study(
             "unknowns": hinge.model.n_unknowns,
             "target_edge_mm": design.mesh_size,
         },
+        "initial_state": _initial_state(hinge, path.points[0]),
         "stable_states": stable,
         "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
@@ -312,6 +315,20 @@ def run_study(
     _write_figures(out, hinge, path, rows, summary)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     return summary
+
+
+def _initial_state(hinge: HingeModel, start: Equilibrium) -> dict:
+    """The relaxed shell at φ = 0: its energy (prestress when the rest shape is flat) and how far it has
+    moved from the designed surface (the flattening away from the handles)."""
+    designed = hinge.design.surface.to_3d(hinge.design.panel_mesh.vertices)
+    moved = np.linalg.norm(hinge.model.positions(start.state) - designed, axis=1)
+    return {
+        "energy": start.energy,
+        "stretching": start.stretching,
+        "bending": start.bending,
+        "max_deviation_from_design_mm": float(moved.max()),
+        "mean_deviation_from_design_mm": float(moved.mean()),
+    }
 
 
 def _jump_record(j: Jump) -> dict:
