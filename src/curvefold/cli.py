@@ -47,17 +47,33 @@ def main() -> None:
     """curvefold: lengths in mm, angles in degrees, moduli in MPa."""
 
 
-def _design_parameters(preset: str, given: dict) -> dict:
-    """The design options given on the command line, checked against the preset."""
+DESIGN_OPTIONS = (
+    "R",
+    "theta",
+    "s0",
+    "g",
+    "t",
+    "handle_width",
+    "E",
+    "nu",
+    "mesh_size",
+    "n_arcs",
+    "apex_depth",
+)
+
+
+def _design_parameters(preset: str, arguments: dict) -> dict:
+    """The design options among a command's `arguments` that were given, checked against the preset."""
     from curvefold.designs.presets import PRESETS
 
     if preset not in PRESETS:
         _fail(f"unknown preset '{preset}'; choose one of: {', '.join(PRESETS)}")
     accepted = inspect.signature(PRESETS[preset]).parameters
-    for name, value in given.items():
-        if value is not None and name not in accepted:
+    given = {name: arguments[name] for name in DESIGN_OPTIONS if arguments[name] is not None}
+    for name in given:
+        if name not in accepted:
             _fail(f"option --{name.replace('_', '-')} does not apply to preset '{preset}'")
-    return {k: v for k, v in given.items() if v is not None}
+    return given
 
 
 @app.command()
@@ -91,22 +107,7 @@ def design(
     from curvefold.geometry.creases import InvalidCreaseError
     from curvefold.geometry.isometry import InfeasibleStateError
 
-    kwargs = _design_parameters(
-        preset,
-        dict(
-            R=R,
-            theta=theta,
-            s0=s0,
-            g=g,
-            t=t,
-            handle_width=handle_width,
-            E=E,
-            nu=nu,
-            mesh_size=mesh_size,
-            n_arcs=n_arcs,
-            apex_depth=apex_depth,
-        ),
-    )
+    kwargs = _design_parameters(preset, locals())
     builder = PRESETS[preset]
     folder = out if out is not None else Path(f"design-{preset}")
     try:
@@ -182,24 +183,7 @@ def run(
         options = RunOptions.from_toml(config) if config is not None else RunOptions(preset=preset)
     except (ValueError, TypeError) as err:
         _fail(str(err))
-    options.design.update(
-        _design_parameters(
-            options.preset,
-            dict(
-                R=R,
-                theta=theta,
-                s0=s0,
-                g=g,
-                t=t,
-                handle_width=handle_width,
-                E=E,
-                nu=nu,
-                mesh_size=mesh_size,
-                n_arcs=n_arcs,
-                apex_depth=apex_depth,
-            ),
-        )
-    )
+    options.design.update(_design_parameters(options.preset, locals()))
     for name, value in (("phi_max_deg", phi_max), ("rest", rest), ("attachment", attachment)):
         if value is not None:
             setattr(options, name, value)

@@ -18,6 +18,7 @@ import shapely
 
 from curvefold import __version__
 from curvefold.designs.design import Design, StretchFreeState
+from curvefold.io._paths import output_folder
 from curvefold.io.handles import handle_solid, write_stl
 from curvefold.io.meshes import write_surface_mesh
 from curvefold.io.pattern import write_pattern_dxf, write_pattern_svg
@@ -154,13 +155,7 @@ def write_design(design: Design, out: Path, options: FabricationOptions = Fabric
             mesh.boundary_vertices(handle.crease.name),
         )
 
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ValueError(
-            f"cannot create the output folder {out}: {err.strerror}; choose another --out"
-        ) from err
+    out = output_folder(out)
     written = [
         write_pattern_svg(out / "pattern.svg", cut, creases, labels, title).name,
         write_pattern_dxf(out / "pattern.dxf", cut, creases, labels, title).name,

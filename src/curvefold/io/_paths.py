@@ -30,3 +30,15 @@ def output_path(path: str | os.PathLike[str], suffixes: Iterable[str]) -> Path:
     if not os.access(folder, os.W_OK) or (target.exists() and not os.access(target, os.W_OK)):
         raise ValueError(f"{target}: not writable")
     return target
+
+
+def output_folder(path: str | os.PathLike[str]) -> Path:
+    """Create the results folder `path` (and its parents) or raise a ValueError saying why not."""
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(
+            f"cannot create the output folder {folder}: {err.strerror}; choose another --out"
+        ) from err
+    return folder

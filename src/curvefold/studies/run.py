@@ -39,6 +39,7 @@ import numpy as np
 
 from curvefold import __version__
 from curvefold.designs.presets import PRESETS
+from curvefold.io._paths import output_folder
 from curvefold.io.meshes import write_surface_mesh
 from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import HingeModel, build_hinge_model
@@ -242,13 +243,7 @@ def run_study(
     options.check()
     used = options.resolved()
     design = PRESETS[used.preset](**used.design)
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ValueError(
-            f"cannot create the output folder {out}: {err.strerror}; choose another --out"
-        ) from err
+    out = output_folder(out)
     (out / "config.toml").write_text(options.to_toml())
     started = time.perf_counter()
     hinge = build_hinge_model(design, used.phi_max_deg, used.rest, used.attachment)
