@@ -15,9 +15,17 @@ from curvefold.io.pattern import read_pattern_dxf
 runner = CliRunner()
 
 EXPECTED_FILES = {
-    "pattern.svg", "pattern.dxf", "pattern.png", "bottom_handle.stl", "top_handle.stl",
-    "state_designed.obj", "state_designed.vtu", "state_folded.obj", "state_folded.vtu",
-    "design.png", "design.json",
+    "pattern.svg",
+    "pattern.dxf",
+    "pattern.png",
+    "bottom_handle.stl",
+    "top_handle.stl",
+    "state_designed.obj",
+    "state_designed.vtu",
+    "state_folded.obj",
+    "state_folded.vtu",
+    "design.png",
+    "design.json",
 }
 
 
