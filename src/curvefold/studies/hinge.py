@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from curvefold.designs.design import Design
 from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, State
@@ -97,10 +98,8 @@ class HingeModel:
 
 
 def _body_rotation(hinge: HingeModel, state: State) -> np.ndarray:
-    axis = hinge.handle.axis
-    angle = hinge.phi(state)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+    """The driven handle's rotation (3, 3) from its designed pose: φ about the hinge axis."""
+    return Rotation.from_rotvec(hinge.phi(state) * hinge.handle.axis).as_matrix()
 
 
 def build_hinge_model(

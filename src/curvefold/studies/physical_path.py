@@ -137,12 +137,13 @@ def _snap(hinge: HingeModel, state: State, lam: float) -> State:
     model = hinge.model
     ev = model.evaluate(state, hessian=True)
     _, vectors = smallest_eigenpairs(ev.hessian, k=1)
-    mode = vectors[:, 0] / np.max(np.abs(vectors[:, 0]))
-    kick = 0.2 * hinge.design.handle_width
+    # a push along the mode whose largest component is 2 % of the handle width: enough to leave the
+    # flat neighbourhood of the limit point, small against the shell
+    kick = 0.02 * hinge.design.handle_width * vectors[:, 0] / np.max(np.abs(vectors[:, 0]))
     landings = []
     for sign in (1.0, -1.0):
         try:
-            landings.append(minimize(model, State(state.q + sign * kick * 0.1 * mode, lam, state.refs)))
+            landings.append(minimize(model, State(state.q + sign * kick, lam, state.refs)))
         except MinimizationDidNotConverge:
             continue
     if not landings:
