@@ -42,61 +42,44 @@ def _check(parameter: str, value: float, ok: bool, allowed: str) -> None:
         raise DesignParameterError(parameter, value, allowed)
 
 
-def _check_common(
-    R: float,
-    theta: float,
-    s0: float,
-    g: float,
-    t: float,
-    handle_width: float,
-    E: float,
-    nu: float,
-    mesh_size: float,
-) -> None:
+def _check_common(p: dict) -> None:
+    """Ranges of the parameters every butterfly preset has (`p` holds the preset's inputs)."""
+    R, g = p["R"], p["g"]
     _check("R", R, R > 0, "> 0 mm")
-    _check("theta", theta, 0 < theta < 90, "in (0°, 90°)")
-    _check("s0", s0, 0 < s0 < math.pi * R, f"in (0, πR) = (0, {math.pi * R:.4g}) mm")
+    _check("theta", p["theta"], 0 < p["theta"] < 90, "in (0°, 90°)")
+    _check("s0", p["s0"], 0 < p["s0"] < math.pi * R, f"in (0, πR) = (0, {math.pi * R:.4g}) mm")
     _check("g", g, g > 0, "> 0 mm")
     t_max = min(g, 0.1 * R)
-    _check("t", t, 0 < t < t_max, f"in (0, min(g, R/10)) = (0, {t_max:.4g}) mm for a thin shell")
-    _check("handle_width", handle_width, handle_width > 0, "> 0 mm")
-    _check("E", E, E > 0, "> 0 MPa")
-    _check("nu", nu, -1 < nu < 0.5, "in (−1, 0.5)")
-    _check("mesh_size", mesh_size, 0 < mesh_size <= g, f"in (0, g] = (0, {g:g}] mm")
+    _check("t", p["t"], 0 < p["t"] < t_max, f"in (0, min(g, R/10)) = (0, {t_max:.4g}) mm for a thin shell")
+    _check("handle_width", p["handle_width"], p["handle_width"] > 0, "> 0 mm")
+    _check("E", p["E"], p["E"] > 0, "> 0 MPa")
+    _check("nu", p["nu"], -1 < p["nu"] < 0.5, "in (−1, 0.5)")
+    _check("mesh_size", p["mesh_size"], 0 < p["mesh_size"] <= g, f"in (0, g] = (0, {g:g}] mm")
 
 
-def _butterfly(
-    name: str,
-    surface: DevelopableSurface,
-    apex_y: float,
-    theta_deg: float,
-    g: float,
-    t: float,
-    handle_width: float,
-    E: float,
-    nu: float,
-    mesh_size: float,
-    parameters: dict,
-) -> Design:
-    """Two crease planes through the apex line at z = ±g, tilted ±θ (see module docstring)."""
-    th = math.radians(theta_deg)
+def _butterfly(surface: DevelopableSurface, p: dict) -> Design:
+    """Two crease planes through the apex line {y = R, z = ±g}, tilted ±θ (module docstring).
+
+    `p` holds the preset's inputs (and its name under "preset"); it is kept as the design's parameters.
+    """
+    th, g, apex_y = math.radians(p["theta"]), p["g"], p["R"]
     top = Plane(np.array([0.0, apex_y, g]), np.array([0.0, math.sin(th), math.cos(th)]))
     bottom = Plane(np.array([0.0, apex_y, -g]), np.array([0.0, -math.sin(th), math.cos(th)]))
     lower = planar_crease(surface, bottom, "bottom_crease")
     upper = planar_crease(surface, top, "top_crease")
     axis_point = np.array([0.0, apex_y + g / math.tan(th), 0.0])
     return Design(
-        name,
+        p["preset"],
         surface,
         lower,
         upper,
-        handle_width,
-        t,
+        p["handle_width"],
+        p["t"],
         (axis_point, np.array([-1.0, 0.0, 0.0])),
-        E,
-        nu,
-        parameters,
-        mesh_size,
+        p["E"],
+        p["nu"],
+        p,
+        p["mesh_size"],
     )
 
 
@@ -112,21 +95,9 @@ def reference(
     mesh_size: float = 1.5,
 ) -> Design:
     """The paper's reference butterfly sample (R = 55 mm, θ = 65°, s0 = 30 mm, g = 6 mm, t = 0.5 mm)."""
-    _check_common(R, theta, s0, g, t, handle_width, E, nu, mesh_size)
-    params = dict(
-        preset="reference",
-        R=R,
-        theta=theta,
-        s0=s0,
-        g=g,
-        t=t,
-        handle_width=handle_width,
-        E=E,
-        nu=nu,
-        mesh_size=mesh_size,
-    )
-    surface = GeneralizedCylinder(circular_arc(R, s0))
-    return _butterfly("reference", surface, R, theta, g, t, handle_width, E, nu, mesh_size, params)
+    params = {"preset": "reference", **locals()}
+    _check_common(params)
+    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
 
 
 def long_hinge(
@@ -142,24 +113,12 @@ def long_hinge(
     mesh_size: float = 2.0,
 ) -> Design:
     """A long snapping hinge: the butterfly construction over n periodically joined arcs (Fig. 5A)."""
-    _check_common(R, theta, s0, g, t, handle_width, E, nu, mesh_size)
+    params = {"preset": "long-hinge", **locals()}
+    _check_common(params)
     _check("n_arcs", n_arcs, n_arcs >= 1 and float(n_arcs).is_integer(), "an integer ≥ 1")
     _check("s0", s0, s0 < 0.5 * math.pi * R, f"< πR/2 = {0.5 * math.pi * R:.4g} mm for joined arcs")
-    params = dict(
-        preset="long-hinge",
-        R=R,
-        theta=theta,
-        s0=s0,
-        g=g,
-        t=t,
-        n_arcs=int(n_arcs),
-        handle_width=handle_width,
-        E=E,
-        nu=nu,
-        mesh_size=mesh_size,
-    )
-    surface = GeneralizedCylinder(periodic_arcs(R, s0, int(n_arcs)))
-    return _butterfly("long-hinge", surface, R, theta, g, t, handle_width, E, nu, mesh_size, params)
+    params["n_arcs"] = int(n_arcs)
+    return _butterfly(GeneralizedCylinder(periodic_arcs(R, s0, int(n_arcs))), params)
 
 
 def cone_hinge(
@@ -179,24 +138,11 @@ def cone_hinge(
     The apex lies below the sheet so that the distance from the apex grows from the bottom crease to
     the top one, as the height does on the cylinder.
     """
-    _check_common(R, theta, s0, g, t, handle_width, E, nu, mesh_size)
+    params = {"preset": "cone-hinge", **locals()}
+    _check_common(params)
     _check("apex_depth", apex_depth, apex_depth > 4 * g, f"> 4g = {4 * g:g} mm")
-    params = dict(
-        preset="cone-hinge",
-        R=R,
-        theta=theta,
-        s0=s0,
-        g=g,
-        t=t,
-        apex_depth=apex_depth,
-        handle_width=handle_width,
-        E=E,
-        nu=nu,
-        mesh_size=mesh_size,
-    )
     directrix: PlanarCurve = circular_arc(R, s0)
-    surface = GeneralizedCone(directrix, (0.0, 0.0, -apex_depth))
-    return _butterfly("cone-hinge", surface, R, theta, g, t, handle_width, E, nu, mesh_size, params)
+    return _butterfly(GeneralizedCone(directrix, (0.0, 0.0, -apex_depth)), params)
 
 
 PRESETS: dict[str, Callable[..., Design]] = {
