@@ -6,7 +6,8 @@ A small state machine over (stable equilibrium, branch label):
   Newton; accept if Newton converges to a *stable* equilibrium close to the prediction (a converged point
   far from it is a silent jump to another branch and is not accepted);
 * **refine**: a rejected step is halved until the step is below `phi_tol`: the branch's last stable
-  point is then within `phi_tol` of its limit point;
+  point is then within `phi_tol` of its limit point. After a success the next step may only double, so
+  the approach to a limit point does not retry the largest step each time;
 * **snap**: from that point the structure leaves along the critical (smallest) eigenvector: both signs
   are tried at the next angle and minimised (:func:`curvefold.mechanics.minimize.minimize`); the lower
   landing is where it comes to rest. The jump (angles, energies before/after, U_S and U_B before/after)
@@ -191,19 +192,23 @@ def physical_path(
     for k in range(path.targets_reached, len(targets)):
         target = targets[k]
         direction = "load" if target >= hinge.phi(current.state) else "unload"
+        step_size = math.radians(max_step_deg)
         while abs(hinge.phi(current.state) - target) > 1e-12:
             phi_now = hinge.phi(current.state)
-            step = float(np.clip(target - phi_now, -math.radians(max_step_deg), math.radians(max_step_deg)))
+            step = float(np.clip(target - phi_now, -step_size, step_size))
             while True:
                 lam = hinge.lam(phi_now + step)
                 result = _step(hinge, current.state, lam)
                 if result is not None:
                     current = _equilibrium(hinge, result[0], result[1], direction, threshold)
+                    # grow back after a success, so that steps near a limit point start small
+                    step_size = min(2.0 * abs(step), math.radians(max_step_deg))
                     break
                 if abs(step) > math.radians(phi_tol_deg):
                     step *= 0.5
                     continue
                 # the branch ends within phi_tol of here: snap
+                step_size = math.radians(max_step_deg)
                 before = current
                 landed = _snap(hinge, current.state, lam)
                 current = _equilibrium(hinge, landed, 0, direction, threshold)
