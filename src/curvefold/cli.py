@@ -242,7 +242,7 @@ def run(
     console.print(table)
     for j in summary["jumps"]:
         console.print(
-            f"snap ({j['direction']}): branch {j['from_branch']} → {j['to_branch']} at "
+            f"snap ({j['direction']}, {j['kind']}): branch {j['from_branch']} → {j['to_branch']} at "
             f"φ = {j['phi_from_deg']:.2f}°, energy released {j['energy_released']:.3f} N·mm"
         )
     console.print(

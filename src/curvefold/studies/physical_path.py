@@ -53,7 +53,11 @@ class Equilibrium:
 
 @dataclass
 class Jump:
-    """A snap: the branch lost stability at phi_from and the shell came to rest at phi_to."""
+    """A snap: the branch lost stability at phi_from and the shell came to rest at phi_to.
+
+    `kind` says how the branch ended: "limit point" (no equilibrium beyond it) or "bifurcation" (the
+    branch continues, unstable, past a change of inertia).
+    """
 
     phi_from: float
     phi_to: float
@@ -67,6 +71,7 @@ class Jump:
     bending_after: float
     direction: str
     moment_before: float = 0.0
+    kind: str = "limit point"
 
     @property
     def released(self) -> float:
@@ -112,25 +117,29 @@ def _equilibrium(
     )
 
 
-def _step(hinge: HingeModel, state: State, lam: float) -> tuple[State, int] | None:
-    """Tangent predictor and Newton corrector to λ; None unless it lands on a nearby stable equilibrium."""
+def _step(hinge: HingeModel, state: State, lam: float) -> tuple[State | None, str]:
+    """Tangent predictor and Newton corrector to λ.
+
+    Returns the new stable equilibrium and "stable", or None and why not: "unstable" (the branch goes
+    on nearby but with a negative eigenvalue: it has crossed a bifurcation), or "no equilibrium" (Newton
+    found none near the prediction: the branch has folded back at a limit point).
+    """
     model = hinge.model
     ev = model.evaluate(state, hessian=True, dr_dlam=True)
     try:
         dq = -factorize(ev.hessian).solve(ev.dr_dlam) * (lam - state.lam)
     except SingularMatrixError:
-        return None
+        return None, "no equilibrium"
     predicted = State(state.q + dq, lam, state.refs)
     res = newton(model, predicted, NewtonOptions(merit="residual", max_iter=12))
     if not res.converged or res.factorization is None:
-        return None
+        return None, "no equilibrium"
     correction = float(np.linalg.norm(res.state.q - predicted.q))
     if correction > 0.5 * float(np.linalg.norm(dq)) + 1e-3 * math.sqrt(len(dq)) * hinge.design.thickness:
-        return None
-    n_neg = res.factorization.inertia.negative
-    if n_neg:
-        return None
-    return model.commit(res.state), n_neg
+        return None, "no equilibrium"
+    if res.factorization.inertia.negative:
+        return None, "unstable"
+    return model.commit(res.state), "stable"
 
 
 def _snap(hinge: HingeModel, state: State, lam: float) -> State:
@@ -198,9 +207,9 @@ def physical_path(
             step = float(np.clip(target - phi_now, -step_size, step_size))
             while True:
                 lam = hinge.lam(phi_now + step)
-                result = _step(hinge, current.state, lam)
-                if result is not None:
-                    current = _equilibrium(hinge, result[0], result[1], direction, threshold)
+                stepped, outcome = _step(hinge, current.state, lam)
+                if stepped is not None:
+                    current = _equilibrium(hinge, stepped, 0, direction, threshold)
                     # grow back after a success, so that steps near a limit point start small
                     step_size = min(2.0 * abs(step), math.radians(max_step_deg))
                     break
@@ -225,6 +234,7 @@ def physical_path(
                     current.bending,
                     direction,
                     hinge.moment(before.state),
+                    "bifurcation" if outcome == "unstable" else "limit point",
                 )
                 if jump.released <= 1e-6 * max(abs(before.energy), 1.0):
                     # no energy released: the corrector only struggled, the minimiser carried on the branch

@@ -333,6 +333,7 @@ def _jump_record(j: Jump) -> dict:
         "from_branch": j.from_branch,
         "to_branch": j.to_branch,
         "direction": j.direction,
+        "kind": j.kind,
         "energy_before": j.energy_before,
         "energy_after": j.energy_after,
         "energy_released": j.released,
