@@ -236,8 +236,8 @@ def physical_path(
                     hinge.moment(before.state),
                     "bifurcation" if outcome == "unstable" else "limit point",
                 )
-                if jump.released <= 1e-6 * max(abs(before.energy), 1.0):
-                    # no energy released: the corrector only struggled, the minimiser carried on the branch
+                if jump.released <= 1e-4 * max(abs(before.energy), 1.0):
+                    # (next to) no energy released: the corrector only struggled, the minimiser carried on
                     break
                 path.jumps.append(jump)
                 if on_jump:
