@@ -59,7 +59,7 @@ class RunOptions:
         max_step_deg, phi_tol_deg: largest step along a branch; accuracy of each snap angle.
         rest: "designed" or "flat" rest shape; attachment: "pinned" or "clamped" creases.
         fold_threshold_deg: mean fold above which a crease counts as folded (branch names).
-        quick: a coarse mesh (3 mm) and 4° steps, for a look in under a minute.
+        quick: a coarse mesh (3 mm), 4° steps and snaps located to 0.1°, for a look in about a minute.
     """
 
     preset: str = "reference"
@@ -77,7 +77,8 @@ class RunOptions:
         if not self.quick:
             return self
         design = {"mesh_size": 3.0, **self.design}
-        return dataclasses.replace(self, design=design, max_step_deg=max(self.max_step_deg, 4.0))
+        steps = {"max_step_deg": max(self.max_step_deg, 4.0), "phi_tol_deg": max(self.phi_tol_deg, 0.1)}
+        return dataclasses.replace(self, design=design, **steps)
 
     def key(self) -> str:
         """Hash of the options and version: a checkpoint is reused only under the same key."""
