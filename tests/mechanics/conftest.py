@@ -1,10 +1,12 @@
-"""Shared helpers for the mechanics tests: irregular meshes, finite differences."""
+"""Shared helpers for the mechanics tests: irregular meshes, finite differences, a snapping arch."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import triangle
+
+from curvefold.mechanics import Material, Model, Shell, meshes
 
 
 def irregular_rectangle(length: float, width: float, max_area: float, seed: int = 0):
@@ -38,3 +40,14 @@ def central_difference_gradient(f, x, h):
 @pytest.fixture
 def rng():
     return np.random.default_rng(1234)
+
+
+def shallow_arch(n=20):
+    """Pinned shallow cylindrical arch (R = 10, opening 0.4 rad, t = 0.05) under a crest line load."""
+    V, F = meshes.cylinder_patch(10.0, 1.0, 0.4, n, 1)
+    model = Model(Shell(V, F, 0.05, Material(1000.0, 0.0)))
+    phi = np.arctan2(V[:, 0], V[:, 2])
+    model.fix(np.flatnonzero(np.isclose(np.abs(phi), 0.2))).fix(np.arange(len(V)), "y")
+    crest = np.flatnonzero(np.isclose(phi, 0.0))
+    model.add_nodal_force(crest, [0.0, 0.0, -0.002])
+    return model, crest

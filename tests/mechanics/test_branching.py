@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import shallow_arch
 from scipy.optimize import brentq
 from scipy.special import ellipk
 
@@ -70,17 +71,6 @@ def test_euler_column_bifurcation_mirror_branches_and_elastica():
     k = brentq(lambda k: ellipk(k**2) - np.pi / 2 * np.sqrt(ratio), 1e-6, 0.99)
     delta = 2 * k * L / ellipk(k**2)
     assert abs(w[-1]) == pytest.approx(delta, rel=0.03)
-
-
-def shallow_arch(n=20):
-    """Pinned shallow cylindrical arch (R = 10, opening 0.4 rad, t = 0.05) under a crest line load."""
-    V, F = meshes.cylinder_patch(10.0, 1.0, 0.4, n, 1)
-    model = Model(Shell(V, F, 0.05, Material(1000.0, 0.0)))
-    phi = np.arctan2(V[:, 0], V[:, 2])
-    model.fix(np.flatnonzero(np.isclose(np.abs(phi), 0.2))).fix(np.arange(len(V)), "y")
-    crest = np.flatnonzero(np.isclose(phi, 0.0))
-    model.add_nodal_force(crest, [0.0, 0.0, -0.002])
-    return model, crest
 
 
 def test_snapping_arch_asymmetric_bifurcation_then_limit_point():

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from conftest import shallow_arch
 
 from curvefold.mechanics import (
     ContinuationOptions,
@@ -29,17 +30,6 @@ def cantilever(nx=32, ny=2, load=4.0):
     tip = np.flatnonzero(np.isclose(V[:, 0], 10.0))
     model.add_edge_load([0.0, 0.0, load / 1.0], vertices=tip)
     return model, tip
-
-
-def shallow_arch(n=20):
-    """Pinned shallow cylindrical arch (R = 10, opening 0.4 rad, t = 0.05) under a crest line load."""
-    V, F = meshes.cylinder_patch(10.0, 1.0, 0.4, n, 1)
-    model = Model(Shell(V, F, 0.05, Material(1000.0, 0.0)))
-    phi = np.arctan2(V[:, 0], V[:, 2])
-    model.fix(np.flatnonzero(np.isclose(np.abs(phi), 0.2))).fix(np.arange(len(V)), "y")
-    crest = np.flatnonzero(np.isclose(phi, 0.0))
-    model.add_nodal_force(crest, [0.0, 0.0, -0.002])
-    return model, crest
 
 
 def test_cantilever_end_shear_matches_elastica_on_a_coarse_mesh():
