@@ -68,7 +68,9 @@ def test_interrupted_run_resumes_and_matches(full_run, tmp_path):
     resumed = run_study(_options(), tmp_path)
     assert resumed["resumed_from_points"] == 4
     assert resumed["equilibria"] == full["equilibria"]
-    assert resumed["peak_moment"] == pytest.approx(full["peak_moment"], rel=1e-9)
+    # the resumed predictor starts from a recomputed tangent: the same steps, with each point converged
+    # to the corrector's tolerance (relative residual 1e-9) from a guess that differs at round-off
+    assert resumed["peak_moment"] == pytest.approx(full["peak_moment"], rel=1e-7)
 
 
 def test_checkpoint_of_other_options_is_refused(full_run):

@@ -13,7 +13,16 @@ reduction to unknowns), :mod:`.newton`, :mod:`.stability`, :mod:`.continuation` 
 """
 
 from . import _jax, meshes  # noqa: F401  (_jax: float64, compilation cache)
-from .continuation import ContinuationOptions, Path, PathPoint, Probe, continuation, load_control
+from .continuation import (
+    ContinuationOptions,
+    Path,
+    PathPoint,
+    Probe,
+    continuation,
+    equilibrium_point,
+    follow,
+    load_control,
+)
 from .linalg import Inertia, SingularMatrixError, factorize, smallest_eigenpairs
 from .material import Material
 from .model import Evaluation, Model, State
@@ -47,7 +56,9 @@ __all__ = [
     "Topology",
     "build_topology",
     "continuation",
+    "equilibrium_point",
     "factorize",
+    "follow",
     "load_control",
     "meshes",
     "newton",

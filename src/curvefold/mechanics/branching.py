@@ -216,10 +216,15 @@ def locate_critical_point(
     n = len(a.state.q)
     c_q, c_lam = chord[:n] / q_scale, float(chord[n])
 
+    # the predictor interpolates between the equilibria at the current bracket's ends, which close in
+    # on the critical point: near it the constrained Newton converges only linearly (H is singular)
+    ends = {0.0: a.state, 1.0: b.state}
+
     def interp(s: float) -> State:
-        return State(
-            (1 - s) * a.state.q + s * b.state.q, (1 - s) * a.state.lam + s * b.state.lam, a.state.refs
-        )
+        lo, hi = max(k for k in ends if k <= s), min(k for k in ends if k >= s)
+        w = 0.0 if hi == lo else (s - lo) / (hi - lo)
+        qa, qb = ends[lo], ends[hi]
+        return State((1 - w) * qa.q + w * qb.q, (1 - w) * qa.lam + w * qb.lam, a.state.refs)
 
     def at(s: float, guess: State):
         target = float(chord @ (ya + s * chord))
@@ -250,8 +255,11 @@ def locate_critical_point(
             s = 0.5 * (s_a + s_b)
             out = at(s, interp(s))
             if out is None:
-                return best[0], best[1], best[2], it, False
+                # the constrained corrector's round-off floor (H is singular here): accept a crossing
+                # eigenvalue already 1000× the tolerance, report failure otherwise
+                return best[0], best[1], best[2], it, abs(best[1]) <= 1e3 * opts.eig_tol * scale
         st, g, phi = out
+        ends[s] = st
         if abs(g) < abs(best[1]):
             best = (st, g, phi)
         if (g > 0) == (g_a > 0):

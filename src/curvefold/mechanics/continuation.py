@@ -23,6 +23,7 @@ switching, which perturbs ``start`` along a critical eigenvector instead of the 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,6 +95,10 @@ class ContinuationOptions:
     rtol: float = 1e-9
     step_tol: float = 1e-8
     direction: float = 1.0  # initial direction of λ (arclength) or of the control
+    lam_step_max: float = np.inf  # arclength: the most λ may change in one step
+    # arclength: reject a corrector that moves farther than this × ds from the prediction (scaled
+    # variables) — it has jumped to another branch; None accepts any converged corrector
+    max_correction: float | None = None
 
 
 @dataclass
@@ -110,6 +115,7 @@ class PathPoint:
     tangent: np.ndarray | None  # (n_q + 1,) in scaled variables (q / q_scale, λ)
     iterations: int = 0
     q_scale: float = 1.0
+    next_ds: float = 0.0  # the step the tracer tries next, in ContinuationOptions.ds units (0: unknown)
 
     @property
     def stable(self) -> bool | None:
@@ -174,9 +180,10 @@ class _Tracer:
             raise ValueError(f"unknown continuation method {opts.method!r}")
         self.s_q = 1.0
 
-    def tangent(self, state: State, ev, prev: np.ndarray | None) -> np.ndarray:
-        """Unit tangent (scaled) at an equilibrium: H τ = −∂r/∂λ; direction kept from ``prev``."""
-        fac = factorize(ev.hessian)
+    def tangent(self, state: State, ev, prev: np.ndarray | None, fac=None) -> np.ndarray:
+        """Unit tangent (scaled) at an equilibrium: H τ = −∂r/∂λ; direction kept from ``prev``. ``fac``: H's
+        factorisation if it is at hand."""
+        fac = fac or factorize(ev.hessian)
         tau = -fac.solve(ev.dr_dlam)
         t = np.concatenate([tau / self.s_q, [1.0]])
         t /= np.linalg.norm(t)
@@ -198,6 +205,22 @@ class _Tracer:
     def _bordered(self, ev, c_q, c_lam) -> sp.csc_matrix:
         return sp.bmat([[ev.hessian, ev.dr_dlam[:, None]], [c_q[None, :], np.array([[c_lam]])]], format="csc")
 
+    def _bordered_solve(self, ev, c_q, c_lam, r, c) -> tuple[np.ndarray, float]:
+        """[H r_λ; c_qᵀ c_λ] [Δq; Δλ] = −[r; c]: by block elimination on the symmetric factorisation of H
+        (one factorisation, two solves); where H is singular or the elimination is ill-conditioned (at a
+        limit point), on the bordered matrix itself (LU with pivoting)."""
+        try:
+            fac = factorize(ev.hessian)
+            a, b = -fac.solve(r), fac.solve(ev.dr_dlam)
+            denominator = c_lam - c_q @ b
+            if abs(denominator) > 1e-8 * (abs(c_lam) + np.linalg.norm(c_q) * np.linalg.norm(b)):
+                dlam = float((-c - c_q @ a) / denominator)
+                return a - b * dlam, dlam
+        except SingularMatrixError:
+            pass
+        sol = spla.splu(self._bordered(ev, c_q, c_lam)).solve(-np.concatenate([r, [c]]))
+        return sol[:-1], float(sol[-1])
+
     def correct(self, state: State, constraint, c_q, c_lam):
         """Bordered Newton from ``state``; returns (state, evaluation, iterations) or None."""
         opts = self.opts
@@ -215,31 +238,37 @@ class _Tracer:
                 return st, ev, it
             if it == opts.max_corrector_iterations:
                 return None
-            K = self._bordered(ev, c_q, c_lam)
             try:
-                sol = spla.splu(K).solve(-np.concatenate([r, [c]]))
+                dq, dlam = self._bordered_solve(ev, c_q, c_lam, r, c)
             except RuntimeError:
                 return None
-            st = State(st.q + sol[:-1], st.lam + sol[-1], st.refs)
-            last = float(np.linalg.norm(sol[:-1]))
+            st = State(st.q + dq, st.lam + dlam, st.refs)
+            last = float(np.linalg.norm(dq))
         return None
 
-    def run(self, state: State, tangent: np.ndarray | None, path: Path) -> Path:
-        model, opts = self.model, self.opts
-        if tangent is None:
-            ev = model.evaluate(state, hessian=True, dr_dlam=True)
+    def start(self, state: State, tangent: np.ndarray | None, q_scale: float | None) -> np.ndarray:
+        """Set the scale s_q (from the start's dq/dλ unless given) and return the unit starting tangent."""
+        if tangent is None or q_scale is None:
+            ev = self.model.evaluate(state, hessian=True, dr_dlam=True)
             tau = -factorize(ev.hessian).solve(ev.dr_dlam)
-            self.s_q = max(float(np.linalg.norm(tau)), 1e-12)
-            tangent = opts.direction * self.tangent(state, ev, None)
+            self.s_q = max(float(np.linalg.norm(tau)), 1e-12) if q_scale is None else q_scale
+            if tangent is None:
+                tangent = self.opts.direction * self.tangent(state, ev, None)
         else:
-            self.s_q = path.q_scale
-        path.q_scale = self.s_q
-        path.points[0].tangent, path.points[0].q_scale = tangent, self.s_q
-        ds = opts.ds * (np.sqrt(2.0) if opts.method == "arclength" else 1.0)
+            self.s_q = q_scale
+        return tangent
+
+    def steps(self, state: State, tangent: np.ndarray) -> Iterator[PathPoint]:
+        """Accepted path points, one per step, until a stop condition; returns (StopIteration.value) why."""
+        model, opts = self.model, self.opts
+        unit = np.sqrt(2.0) if opts.method == "arclength" else 1.0
+        ds = opts.ds * unit
         current, t = state, tangent
         for _ in range(opts.max_steps):
             n = len(current.q)
             if opts.method == "arclength":
+                # cap the step so that λ moves by at most lam_step_max
+                ds = min(ds, opts.lam_step_max / max(abs(t[n]), 1e-12))
                 pred = State(current.q + ds * t[:n] * self.s_q, current.lam + ds * t[n], current.refs)
                 c_q, c_lam = t[:n] / self.s_q, t[n]
                 q_p, lam_p = pred.q.copy(), pred.lam
@@ -277,36 +306,70 @@ class _Tracer:
                     return self.control.value(model, s) - target
 
             out = self.correct(pred, constraint, c_q, c_lam)
+            if out is not None and opts.method == "arclength" and opts.max_correction is not None:
+                # a corrector that lands far from the prediction has jumped to another branch
+                moved = np.concatenate([(out[0].q - pred.q) / self.s_q, [out[0].lam - pred.lam]])
+                if np.linalg.norm(moved) > opts.max_correction * ds:
+                    out = None
             if out is None:
                 ds *= 0.5
                 if ds < opts.ds_min:
-                    path.stopped = "step size below ds_min (corrector failed)"
-                    return path
+                    return "step size below ds_min (corrector failed)"
                 continue
             new, ev_new, its = out
             new = model.commit(new)
             try:
-                inertia = factorize(ev_new.hessian).inertia
-                t_new = self.tangent(new, ev_new, t)
+                fac = factorize(ev_new.hessian)
+                inertia = fac.inertia
+                t_new = self.tangent(new, ev_new, t, fac)
             except SingularMatrixError:
                 inertia = None
                 t_new = self.bordered_tangent(ev_new, t)
-            path.points.append(_point(model, new, self.probes, inertia, t_new, its, self.s_q))
-            current, t = new, t_new
             ds = float(
                 np.clip(
                     ds * np.clip(opts.target_iterations / max(its, 1), 0.5, 2.0), opts.ds_min, opts.ds_max
                 )
             )
+            point = _point(model, new, self.probes, inertia, t_new, its, self.s_q)
+            point.next_ds = ds / unit
+            yield point
+            current, t = new, t_new
             if current.lam >= opts.lam_max - 1e-12 or current.lam <= opts.lam_min + 1e-12:
-                path.stopped = "load factor limit reached"
-                return path
+                return "load factor limit reached"
             if self.control is not None and opts.probe_limit is not None:
                 if (self.control.value(model, current) - opts.probe_limit) * opts.direction >= -1e-12:
-                    path.stopped = "control probe limit reached"
-                    return path
-        path.stopped = "max_steps reached"
-        return path
+                    return "control probe limit reached"
+        return "max_steps reached"
+
+
+def equilibrium_point(
+    model: Model, state: State, probes=(), q_scale: float | None = None, direction: float = 1.0
+) -> PathPoint:
+    """A converged equilibrium as a :class:`PathPoint` (inertia, unit tangent with dλ/ds of the sign of
+    ``direction``), ready to start :func:`follow` from. ``q_scale`` defaults to ‖dq/dλ‖ there."""
+    ev = model.evaluate(state, hessian=True, dr_dlam=True)
+    fac = factorize(ev.hessian)
+    tau = -fac.solve(ev.dr_dlam)
+    s_q = max(float(np.linalg.norm(tau)), 1e-12) if q_scale is None else q_scale
+    t = np.concatenate([tau / s_q, [1.0]])
+    t *= np.sign(direction) / np.linalg.norm(t)
+    return _point(model, state, probes, fac.inertia, t, 0, s_q)
+
+
+def follow(
+    model: Model,
+    start: PathPoint,
+    options: ContinuationOptions | None = None,
+    probes=(),
+    control: Probe | None = None,
+) -> Iterator[PathPoint]:
+    """The path from ``start`` (an equilibrium with tangent and scale, e.g. from :func:`equilibrium_point`),
+    one accepted point per ``next``: the caller decides when to stop (a change of inertia, a target).
+    The generator's return value (``StopIteration.value``) says why it stopped by itself."""
+    opts = options or ContinuationOptions()
+    tracer = _Tracer(model, opts, probes, control)
+    tangent = tracer.start(start.state, start.tangent, start.q_scale)
+    return tracer.steps(start.state, tangent)
 
 
 def continuation(
@@ -334,10 +397,18 @@ def continuation(
         )
     state = model.commit(res.state)
     tracer = _Tracer(model, opts, probes, control)
-    path = Path(q_scale=q_scale)
     inertia = res.factorization.inertia if res.factorization is not None else None
-    path.points.append(_point(model, state, tracer.probes, inertia, tangent, res.iterations, q_scale))
-    return tracer.run(state, tangent, path)
+    first = _point(model, state, tracer.probes, inertia, tangent, res.iterations, q_scale)
+    first.tangent = tracer.start(state, tangent, q_scale if tangent is not None else None)
+    first.q_scale = tracer.s_q
+    path = Path([first], q_scale=tracer.s_q)
+    steps = tracer.steps(state, first.tangent)
+    while True:
+        try:
+            path.points.append(next(steps))
+        except StopIteration as stop:
+            path.stopped = stop.value
+            return path
 
 
 def load_control(model: Model, lams, probes=(), state: State | None = None, max_bisections: int = 8) -> Path:

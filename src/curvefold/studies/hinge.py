@@ -41,6 +41,7 @@ class HingeModel:
         probes: ψ, u1, u2 of the handle, read at every path point.
         phi_offset: the handle rotation [rad] of the model's starting configuration (0 when it starts as
             designed, the stretch-free folded rotation when it starts folded); φ = phi_offset + ψ.
+        rest, attachment: as given to :func:`build_hinge_model`.
     """
 
     design: Design
@@ -51,6 +52,8 @@ class HingeModel:
     top: np.ndarray
     probes: tuple[Probe, ...]
     phi_offset: float = 0.0
+    rest: RestShape = "designed"
+    attachment: Attachment = "pinned"
 
     def phi(self, state: State) -> float:
         """Driven-handle rotation [rad] about the hinge axis, from the designed pose."""
@@ -73,11 +76,42 @@ class HingeModel:
         offset = p[0] * self.handle.e1 + p[1] * self.handle.e2
         return float(offset[1]), float(offset[2])
 
+    def transfer(self, other: HingeModel, state: State) -> State:
+        """The state of `other` (the same design, started elsewhere) as a state of this model: the same
+        vertex positions, director angles and handle pose. Both models must share mesh and supports."""
+        model = self.model
+        red = model.reduction
+        n = model.shell.n_vertices
+        psi = other.phi(state) - self.phi_offset
+        guess = State(np.zeros(red.n_q), psi / self.phi_max, tuple(b.initial_ref() for b in model.bodies))
+        # the handle: the translation (u1, u2) that carries its crease vertices onto other's
+        b = model.bodies.index(self.handle)
+        cols = red.body_cols[b]
+        guess.q[cols[cols >= 0]] = 0.0
+        target = other.model.positions(state)
+        moved = model.positions(guess)[self.top] - target[self.top]
+        guess.q[cols[0]] = -float(np.mean(moved @ self.handle.e1))
+        guess.q[cols[1]] = -float(np.mean(moved @ self.handle.e2))
+        z = red.full(guess)
+        z_target = z.copy()
+        z_target[: 3 * n] = target.ravel()
+        z_target[-model.shell.n_edges :] = other.model.edge_angles(state)
+        nf = len(red.free_idx)
+        guess.q[:nf] += (z_target - z)[red.free_idx]
+        return guess
+
     def fold_angles(self, state: State) -> dict[str, float]:
         """Mean fold angle [rad] at each crease: between the panel faces along it and the handle surface."""
-        positions = self.model.positions(state)
+        return self._fold_angles(self.model.positions(state), self.phi(state))
+
+    def stretch_free_folds(self) -> dict[str, float]:
+        """Mean fold angle [rad] at each crease in the design's stretch-free folded state."""
+        folded = self.design.states[1]
+        return self._fold_angles(folded.panel_points, folded.handle_rotation)
+
+    def _fold_angles(self, positions: np.ndarray, phi: float) -> dict[str, float]:
         faces = self.model.shell.faces
-        rotation = _body_rotation(self, state)
+        rotation = Rotation.from_rotvec(phi * self.handle.axis).as_matrix()
         out = {}
         flat = self.design.panel_mesh.vertices
         for name, vertices, handle_rotation in (
@@ -95,11 +129,6 @@ class HingeModel:
             cos = np.clip(np.sum(n_panel * n_handle, axis=1), -1.0, 1.0)
             out[name] = float(np.mean(np.arccos(cos)))
         return out
-
-
-def _body_rotation(hinge: HingeModel, state: State) -> np.ndarray:
-    """The driven handle's rotation (3, 3) from its designed pose: φ about the hinge axis."""
-    return Rotation.from_rotvec(hinge.phi(state) * hinge.handle.axis).as_matrix()
 
 
 def build_hinge_model(
@@ -150,7 +179,9 @@ def build_hinge_model(
         Probe("u1", body=handle, dof="u1"),
         Probe("u2", body=handle, dof="u2"),
     )
-    return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset)
+    return HingeModel(
+        design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset, rest, attachment
+    )
 
 
 def _start_configuration(design: Design, start: Start) -> tuple[np.ndarray | None, float]:

@@ -2,17 +2,18 @@
 
 A small state machine over (stable equilibrium, branch label):
 
-* **follow**: step the prescribed angle by Δφ; predict with the tangent (H dq = −∂r/∂λ Δλ), correct by
-  Newton; accept if Newton converges to a *stable* equilibrium close to the prediction (a converged point
-  far from it is a silent jump to another branch and is not accepted);
-* **refine**: a rejected step is halved until the step is below `phi_tol`: the branch's last stable
-  point is then within `phi_tol` of its limit point. After a success the next step may only double, so
-  the approach to a limit point does not retry the largest step each time;
-* **snap**: from that point the structure leaves along the critical (smallest) eigenvector: both signs
-  are tried at the next angle and minimised (:func:`curvefold.mechanics.minimize.minimize`); the lower
+* **follow**: pseudo-arclength continuation (:func:`curvefold.mechanics.follow`) in the driving direction,
+  steps capped at `max_step_deg` of handle rotation; a corrector that lands farther from its prediction
+  than half the step has jumped to another branch and is refused (the step is halved);
+* **locate**: when a step arrives at a point that is unstable (a negative eigenvalue: a bifurcation was
+  crossed) or where the path has turned back in φ (a limit point), the critical point between the last
+  two points is located where the crossing eigenvalue vanishes
+  (:func:`curvefold.mechanics.branching.locate_critical_point`), to round-off in φ, not to a step size;
+* **snap**: from the critical point the structure leaves along the critical eigenvector: both signs are
+  tried `phi_tol_deg` beyond it and minimised (:func:`curvefold.mechanics.minimize.minimize`); the lower
   landing is where it comes to rest. The jump (angles, energies before/after, U_S and U_B before/after)
-  is recorded and following resumes on the new branch. A landing that releases no energy is not a snap
-  (the corrector merely struggled): it is kept as the next point of the same path.
+  is recorded and following resumes on the new branch. A landing that releases (next to) no energy is a
+  stable branch leaving a supercritical bifurcation, not a snap: it is kept as the next point.
 
 Branches are labelled by their fold state (see :func:`fold_label`), so the loading and unloading paths
 share names.
@@ -20,18 +21,38 @@ share names.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
-from curvefold.mechanics import NewtonOptions, State, factorize, newton, smallest_eigenpairs
-from curvefold.mechanics.linalg import SingularMatrixError
+from curvefold.mechanics import (
+    ContinuationOptions,
+    NewtonDidNotConverge,
+    NewtonOptions,
+    PathPoint,
+    State,
+    equilibrium_point,
+    follow,
+    newton,
+    smallest_eigenpairs,
+)
+from curvefold.mechanics.branching import LocateOptions, locate_critical_point
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
-from curvefold.studies.hinge import HingeModel
+from curvefold.studies.hinge import HingeModel, build_hinge_model
 
-__all__ = ["Equilibrium", "Jump", "PhysicalPath", "fold_label", "physical_path"]
+__all__ = [
+    "Equilibrium",
+    "Jump",
+    "PathFollowingFailed",
+    "PhysicalPath",
+    "fold_label",
+    "perturb",
+    "physical_path",
+]
 
 
 @dataclass
@@ -49,6 +70,7 @@ class Equilibrium:
     branch: str
     direction: str
     state: State = field(repr=False)
+    next_step: float = 0.0  # the continuation step to try next from here (0: start afresh)
 
 
 @dataclass
@@ -88,20 +110,32 @@ class PhysicalPath:
     targets_reached: int = 0
 
 
-def fold_label(folds: dict[str, float], lower: str, upper: str, threshold: float) -> str:
-    """Branch name from the fold state: "0" none folded, "1" top, "1'" bottom, "2" both."""
-    top, bottom = folds[upper] > threshold, folds[lower] > threshold
+class PathFollowingFailed(RuntimeError):  # noqa: N818  (the name says what happened)
+    """The continuation could not go on (no converged step down to the smallest step)."""
+
+
+def fold_label(folds: dict[str, float], lower: str, upper: str, thresholds: dict[str, float]) -> str:
+    """Branch name from the fold state: "0" none folded, "1" top, "1'" bottom, "2" both.
+
+    A crease counts as folded when its mean fold exceeds its entry in `thresholds` [rad]."""
+    top, bottom = folds[upper] > thresholds[upper], folds[lower] > thresholds[lower]
     return {(False, False): "0", (True, False): "1", (False, True): "1'", (True, True): "2"}[(top, bottom)]
 
 
+def _labeller(hinge: HingeModel, fraction: float) -> Callable[[dict[str, float]], str]:
+    """Folds → branch name, with each crease's threshold a fraction of its stretch-free fold."""
+    thresholds = {k: fraction * v for k, v in hinge.stretch_free_folds().items()}
+    lower, upper = hinge.design.lower.name, hinge.design.upper.name
+    return lambda folds: fold_label(folds, lower, upper, thresholds)
+
+
 def _equilibrium(
-    hinge: HingeModel, state: State, n_neg: int, direction: str, threshold: float
+    hinge: HingeModel, state: State, n_neg: int, direction: str, label: Callable[[dict[str, float]], str]
 ) -> Equilibrium:
     model = hinge.model
     fe = model.face_energies(state)
     folds = hinge.fold_angles(state)
     y, z = hinge.handle_translation(state)
-    label = fold_label(folds, hinge.design.lower.name, hinge.design.upper.name, threshold)
     return Equilibrium(
         hinge.phi(state),
         model.energy(state),
@@ -111,45 +145,40 @@ def _equilibrium(
         z,
         n_neg,
         folds,
-        label,
+        label(folds),
         direction,
         state,
     )
 
 
-def _step(hinge: HingeModel, state: State, lam: float) -> tuple[State | None, str]:
-    """Tangent predictor and Newton corrector to λ.
-
-    Returns the new stable equilibrium and "stable", or None and why not: "unstable" (the branch goes
-    on nearby but with a negative eigenvalue: it has crossed a bifurcation), or "no equilibrium" (Newton
-    found none near the prediction: the branch has folded back at a limit point).
-    """
-    model = hinge.model
-    ev = model.evaluate(state, hessian=True, dr_dlam=True)
-    try:
-        dq = -factorize(ev.hessian).solve(ev.dr_dlam) * (lam - state.lam)
-    except SingularMatrixError:
-        return None, "no equilibrium"
-    predicted = State(state.q + dq, lam, state.refs)
-    res = newton(model, predicted, NewtonOptions(merit="residual", max_iter=12))
-    if not res.converged or res.factorization is None:
-        return None, "no equilibrium"
-    correction = float(np.linalg.norm(res.state.q - predicted.q))
-    if correction > 0.5 * float(np.linalg.norm(dq)) + 1e-3 * math.sqrt(len(dq)) * hinge.design.thickness:
-        return None, "no equilibrium"
-    if res.factorization.inertia.negative:
-        return None, "unstable"
-    return model.commit(res.state), "stable"
+# critical points are located to 1 % of the step that crossed them (≈ 0.02° of φ), a tenth of the
+# other errors of a snap angle (mesh, step)
+LOCATE = LocateOptions(eig_tol=1e-3, s_tol=1e-2, rtol=1e-9)
 
 
-def _snap(hinge: HingeModel, state: State, lam: float) -> State:
-    """Leave `state` along its critical eigenvector, both ways, minimise at λ; the lower landing wins."""
-    model = hinge.model
-    ev = model.evaluate(state, hessian=True)
+def _critical_point(
+    hinge: HingeModel, before: PathPoint, after: PathPoint, q_scale: float
+) -> tuple[State, NDArray[np.float64], str]:
+    """The critical point between stable `before` and `after` (unstable, or past a turn in φ): its state,
+    unit critical mode and kind ("limit point" or "bifurcation")."""
+    turned = before.tangent[-1] * after.tangent[-1] < 0 or (after.lam - before.lam) * before.tangent[-1] <= 0
+    kind = "limit point" if turned else "bifurcation"
+    if after.inertia is not None and after.inertia.negative > before.inertia.negative:
+        state, _, mode, _, _ = locate_critical_point(hinge.model, before, after, q_scale, LOCATE)
+        return state, mode / np.linalg.norm(mode), kind
+    # turned back while still stable (the fold was stepped over between two stable points, or H is
+    # singular at `after`): the critical point is at the extreme φ, near `before`
+    ev = hinge.model.evaluate(before.state, hessian=True)
     _, vectors = smallest_eigenpairs(ev.hessian, k=1)
+    return before.state, vectors[:, 0], kind
+
+
+def _snap(hinge: HingeModel, state: State, mode: NDArray[np.float64], lam: float) -> State:
+    """Leave `state` along `mode`, both ways, minimise at λ; the lower landing wins."""
+    model = hinge.model
     # a push along the mode whose largest component is 2 % of the handle width: enough to leave the
-    # flat neighbourhood of the limit point, small against the shell
-    kick = 0.02 * hinge.design.handle_width * vectors[:, 0] / np.max(np.abs(vectors[:, 0]))
+    # flat neighbourhood of the critical point, small against the shell
+    kick = 0.02 * hinge.design.handle_width * mode / np.max(np.abs(mode))
     landings = []
     for sign in (1.0, -1.0):
         try:
@@ -166,86 +195,182 @@ def _snap(hinge: HingeModel, state: State, lam: float) -> State:
     return min(landings, key=lambda r: r.energy).state
 
 
+def _at_target(hinge: HingeModel, before: PathPoint, after: PathPoint, lam: float) -> State:
+    """The equilibrium at exactly λ between two path points that bracket it (interpolated, then Newton)."""
+    w = (lam - before.lam) / (after.lam - before.lam)
+    guess = State((1 - w) * before.state.q + w * after.state.q, lam, after.state.refs)
+    res = newton(hinge.model, guess, NewtonOptions(merit="residual"))
+    if not res.converged:
+        raise NewtonDidNotConverge(
+            res.reason, res.history, res.state, f"at the target angle {math.degrees(hinge.phi(guess)):.3f}°"
+        )
+    return hinge.model.commit(res.state)
+
+
+def perturb(hinge: HingeModel, state: State, force: NDArray[np.float64]) -> State:
+    """Push the driven handle with a temporary force (3,) [N] at the state's angle, then let go.
+
+    The force is spread evenly over the vertices of the driven handle's crease (a rigid handle carries
+    it whole); the shell is minimised under it, then without it. Returns the stable state it rests in.
+    """
+    force = np.asarray(force, dtype=float)
+    if force.shape != (3,) or not np.all(np.isfinite(force)):
+        raise ValueError(f"a perturbation force must be 3 finite numbers [N], got {force!r}")
+    if abs(state.lam) < 1e-12:
+        raise ValueError("perturbations need a handle angle other than 0 (the loads scale with φ)")
+    design = hinge.design
+    pushed = build_hinge_model(design, math.degrees(hinge.phi_max), hinge.rest, hinge.attachment)
+    # the model's loads scale with λ: divide by it, so the force is `force` at this angle
+    pushed.model.add_nodal_force(hinge.top, force / (len(hinge.top) * state.lam))
+    under_load = minimize(pushed.model, pushed.transfer(hinge, state)).state
+    return minimize(hinge.model, hinge.transfer(pushed, under_load)).state
+
+
 def physical_path(
     hinge: HingeModel,
     phi_targets_deg: np.ndarray,
     phi_tol_deg: float = 0.05,
     max_step_deg: float = 2.0,
-    fold_threshold_deg: float = 15.0,
+    fold_fraction: float = 0.5,
     on_point: Callable[[Equilibrium], None] | None = None,
     on_jump: Callable[[Jump], None] | None = None,
     on_target: Callable[[int], None] | None = None,
     resume: PhysicalPath | None = None,
+    perturbations: dict[int, NDArray[np.float64]] | None = None,
 ) -> PhysicalPath:
     """Drive the handle through the angles `phi_targets_deg` (in order), recording the stable path.
 
     Args:
         phi_targets_deg: angles [deg] to visit, e.g. 0 → 110 → 0; all within ±φ_max.
-        phi_tol_deg: how closely each snap angle is located [deg].
+        phi_tol_deg: how far beyond a critical point the structure is released to snap [deg].
         max_step_deg: the largest angle step along a branch [deg].
-        fold_threshold_deg: a crease whose mean fold exceeds this counts as folded (branch names).
+        fold_fraction: a crease counts as folded when its mean fold exceeds this fraction of its
+            stretch-free fold (branch names, :func:`fold_label`).
         on_point, on_jump: called with every accepted equilibrium and every snap (progress, saving).
         on_target: called with the number of targets reached, each time one is.
         resume: a path already partly traced (from a checkpoint) to continue.
+        perturbations: target index → force (3,) [N]: on reaching that target the force is applied to the
+            driven handle (spread over its crease's vertices), the shell comes to rest under it, the force
+            is removed and the shell comes to rest again (:func:`perturb`) — the paper's temporary point
+            forces, to move the sample onto a branch that rotation alone does not reach. Recorded as a
+            jump of kind "perturbation".
+
+    Raises:
+        PathFollowingFailed: the continuation stopped (step size below its minimum) away from any target.
     """
     model = hinge.model
-    threshold = math.radians(fold_threshold_deg)
     path = resume if resume is not None else PhysicalPath()
+    label = _labeller(hinge, fold_fraction)
     if not path.points:
         start = minimize(model, model.initial_state())
-        path.points.append(_equilibrium(hinge, start.state, 0, "load", threshold))
+        path.points.append(_equilibrium(hinge, start.state, 0, "load", label))
         if on_point:
             on_point(path.points[-1])
     current = path.points[-1]
+    q_scale = equilibrium_point(model, path.points[0].state).q_scale
+    dlam_max = math.radians(max_step_deg) / hinge.phi_max
     targets = np.radians(np.asarray(phi_targets_deg, float))
+
+    def record(p: Equilibrium) -> None:
+        path.points.append(p)
+        if on_point:
+            on_point(p)
+
     for k in range(path.targets_reached, len(targets)):
-        target = targets[k]
-        direction = "load" if target >= hinge.phi(current.state) else "unload"
-        step_size = math.radians(max_step_deg)
-        while abs(hinge.phi(current.state) - target) > 1e-12:
-            phi_now = hinge.phi(current.state)
-            step = float(np.clip(target - phi_now, -step_size, step_size))
+        lam_target = hinge.lam(targets[k])
+        sign = 1.0 if lam_target >= current.state.lam else -1.0
+        direction = "load" if sign > 0 else "unload"
+        options = ContinuationOptions(
+            ds=0.25 * dlam_max,
+            ds_max=10 * dlam_max,
+            ds_min=1e-3 * math.radians(phi_tol_deg) / hinge.phi_max,
+            lam_step_max=dlam_max,
+            max_correction=0.5,
+            max_steps=100_000,
+            lam_max=np.inf,
+            lam_min=-np.inf,
+        )
+        while abs(current.state.lam - lam_target) > 1e-12:
+            before = equilibrium_point(model, current.state, hinge.probes, q_scale, sign)
+            # go on with the step size reached here, so that a resumed run takes the same steps
+            ds = current.next_step or options.ds
+            steps = follow(model, before, dataclasses.replace(options, ds=ds), hinge.probes)
             while True:
-                lam = hinge.lam(phi_now + step)
-                stepped, outcome = _step(hinge, current.state, lam)
-                if stepped is not None:
-                    current = _equilibrium(hinge, stepped, 0, direction, threshold)
-                    # grow back after a success, so that steps near a limit point start small
-                    step_size = min(2.0 * abs(step), math.radians(max_step_deg))
+                try:
+                    after = next(steps)
+                except StopIteration as stop:
+                    raise PathFollowingFailed(
+                        f"path following stopped at φ = {math.degrees(current.phi):.3f}° on branch "
+                        f"{current.branch} ({stop.value}); try a smaller max_step_deg"
+                    ) from None
+                stable = after.inertia is not None and after.inertia.negative == 0
+                # an unstable point (a bifurcation was crossed), a tangent turned back in φ or a step
+                # that went backwards (two folds of an S passed in one step): a critical point was passed
+                turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
+                if not stable or turned:
+                    critical, mode, kind = _critical_point(hinge, before, after, q_scale)
+                    if critical is not before.state:
+                        record(_equilibrium(hinge, critical, 0, direction, label))
+                    marginal = path.points[-1]
+                    lam = critical.lam + sign * math.radians(phi_tol_deg) / hinge.phi_max
+                    if (lam - lam_target) * sign > 0:
+                        lam = lam_target
+                    landed = _equilibrium(hinge, _snap(hinge, critical, mode, lam), 0, direction, label)
+                    jump = Jump(
+                        marginal.phi,
+                        landed.phi,
+                        marginal.branch,
+                        landed.branch,
+                        marginal.energy,
+                        landed.energy,
+                        marginal.stretching,
+                        landed.stretching,
+                        marginal.bending,
+                        landed.bending,
+                        direction,
+                        hinge.moment(marginal.state),
+                        kind,
+                    )
+                    if jump.released > 1e-4 * max(abs(marginal.energy), 1.0):
+                        path.jumps.append(jump)
+                        if on_jump:
+                            on_jump(jump)
+                    current = landed
+                    record(current)
                     break
-                if abs(step) > math.radians(phi_tol_deg):
-                    step *= 0.5
-                    continue
-                # the branch ends within phi_tol of here: snap
-                step_size = math.radians(max_step_deg)
-                before = current
-                landed = _snap(hinge, current.state, lam)
-                current = _equilibrium(hinge, landed, 0, direction, threshold)
-                jump = Jump(
-                    before.phi,
-                    current.phi,
-                    before.branch,
-                    current.branch,
-                    before.energy,
-                    current.energy,
-                    before.stretching,
-                    current.stretching,
-                    before.bending,
-                    current.bending,
-                    direction,
-                    hinge.moment(before.state),
-                    "bifurcation" if outcome == "unstable" else "limit point",
-                )
-                if jump.released <= 1e-4 * max(abs(before.energy), 1.0):
-                    # (next to) no energy released: the corrector only struggled, the minimiser carried on
+                if (after.lam - lam_target) * sign >= 0:
+                    reached = _at_target(hinge, before, after, lam_target)
+                    current = _equilibrium(hinge, reached, 0, direction, label)
+                    record(current)
                     break
-                path.jumps.append(jump)
-                if on_jump:
-                    on_jump(jump)
-                break
-            path.points.append(current)
-            if on_point:
-                on_point(current)
+                current = _equilibrium(hinge, after.state, 0, direction, label)
+                current.next_step = after.next_ds
+                record(current)
+                before = after
+        if perturbations and k in perturbations:
+            before = current
+            current = _equilibrium(
+                hinge, perturb(hinge, current.state, perturbations[k]), 0, direction, label
+            )
+            jump = Jump(
+                before.phi,
+                current.phi,
+                before.branch,
+                current.branch,
+                before.energy,
+                current.energy,
+                before.stretching,
+                current.stretching,
+                before.bending,
+                current.bending,
+                direction,
+                hinge.moment(before.state),
+                "perturbation",
+            )
+            path.jumps.append(jump)
+            if on_jump:
+                on_jump(jump)
+            record(current)
         path.targets_reached = k + 1
         if on_target:
             on_target(path.targets_reached)

@@ -41,8 +41,10 @@ from curvefold import __version__
 from curvefold.designs.presets import PRESETS
 from curvefold.io._paths import output_folder
 from curvefold.io.meshes import write_surface_mesh
+from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import HingeModel, build_hinge_model
+from curvefold.studies.landscape import Branch, BranchPoint, Seed, explore_branches
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 
@@ -58,7 +60,12 @@ class RunOptions:
         phi_max_deg: the handle is driven from 0 to this angle and back to 0.
         max_step_deg, phi_tol_deg: largest step along a branch; accuracy of each snap angle.
         rest: "designed" or "flat" rest shape; attachment: "pinned" or "clamped" creases.
-        fold_threshold_deg: mean fold above which a crease counts as folded (branch names).
+        fold_fraction: a crease counts as folded when its mean fold exceeds this fraction of its
+            stretch-free fold (branch names).
+        branches: also trace the branch catalogue (:mod:`curvefold.studies.landscape`): every branch
+            through the path's snaps, the stretch-free folded state and the pseudocrease models, both
+            ways through its limit points, with branch switching at bifurcations.
+        branch_step_deg, branch_points: largest φ step and step budget per direction of that tracing.
         quick: a coarse mesh (3 mm), 4° steps and snaps located to 0.1°, for a look in about a minute.
     """
 
@@ -69,7 +76,10 @@ class RunOptions:
     phi_tol_deg: float = 0.05
     rest: str = "designed"
     attachment: str = "pinned"
-    fold_threshold_deg: float = 15.0
+    fold_fraction: float = 0.5
+    branches: bool = True
+    branch_step_deg: float = 5.0
+    branch_points: int = 25
     quick: bool = False
 
     def resolved(self) -> RunOptions:
@@ -131,7 +141,7 @@ class _Checkpoint:
     def __init__(self, path: Path, key: str) -> None:
         self.path, self.key = path, key
 
-    def load(self) -> PhysicalPath | None:
+    def load(self) -> tuple[PhysicalPath, list[Branch]] | None:
         if not self.path.exists():
             return None
         records = []
@@ -147,7 +157,7 @@ class _Checkpoint:
             raise ValueError(
                 f"{self.path} belongs to a run with other options; use another --out or delete the folder"
             )
-        path = PhysicalPath()
+        path, branches = PhysicalPath(), []
         for kind, value in records[1:]:
             if kind == "point":
                 path.points.append(value)
@@ -155,7 +165,9 @@ class _Checkpoint:
                 path.jumps.append(value)
             elif kind == "targets":
                 path.targets_reached = value
-        return path
+            elif kind == "branch":
+                branches.append(value)
+        return path, branches
 
     def start(self) -> None:
         with self.path.open("wb") as f:
@@ -249,9 +261,10 @@ def run_study(
     started = time.perf_counter()
     hinge = build_hinge_model(design, used.phi_max_deg, used.rest, used.attachment)
     checkpoint = _Checkpoint(out / "checkpoint.pkl", used.key())
-    resumed = checkpoint.load()
-    if resumed is None:
+    loaded = checkpoint.load()
+    if loaded is None:
         checkpoint.start()
+    resumed, branches_done = loaded if loaded is not None else (None, [])
     points_before = len(resumed.points) if resumed else 0
 
     def record_point(p: Equilibrium) -> None:
@@ -264,13 +277,25 @@ def run_study(
         [used.phi_max_deg, 0.0],
         used.phi_tol_deg,
         used.max_step_deg,
-        used.fold_threshold_deg,
+        used.fold_fraction,
         on_point=record_point,
         on_jump=lambda j: checkpoint.append("jump", j),
         on_target=lambda k: checkpoint.append("targets", k),
         resume=resumed,
     )
     folded = folded_rest_state(design, used.rest, used.attachment)
+    catalogue: list[Branch] = []
+    if used.branches:
+        catalogue = explore_branches(
+            hinge,
+            _seeds(hinge, path, used),
+            (0.0, used.phi_max_deg),
+            used.branch_step_deg,
+            used.branch_points,
+            used.fold_fraction,
+            on_branch=lambda b: checkpoint.append("branch", b),
+            done=branches_done,
+        )
     elapsed = time.perf_counter() - started
     rows = [_row(hinge, p) for p in path.points]
     stable = _stable_states(rows)
@@ -302,15 +327,57 @@ def run_study(
         "initial_stiffness": first["moment"] / math.radians(first["phi_deg"]) if first else None,
         "jumps": [_jump_record(j) for j in path.jumps],
         "branches": sorted({r["branch"] for r in rows}),
+        "branch_catalogue": [b.summary() for b in catalogue],
         "equilibria": len(rows),
         "resumed_from_points": points_before,
         "wall_time_s": elapsed,
     }
     _write_table(out / "equilibria.csv", rows)
+    branch_rows = [_branch_row(b, p) for b in catalogue for p in b.points]
+    if branch_rows:
+        _write_table(out / "branches.csv", branch_rows)
     _write_states(out, hinge, path)
-    _write_figures(out, hinge, path, rows, summary)
+    _write_figures(out, hinge, path, rows, summary, branch_rows)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     return summary
+
+
+def _seeds(hinge: HingeModel, path: PhysicalPath, options: RunOptions) -> list[Seed]:
+    """Where the catalogue starts: the path's start and landings, then the states rotation may miss."""
+    seeds = [Seed(path.points[0].state, "start of the physical path")]
+    for jump in path.jumps:
+        landing = next(p for p in path.points if p.phi == jump.phi_to)
+        seeds.append(
+            Seed(landing.state, f"landing of the {jump.direction} snap at {math.degrees(jump.phi_from):.2f}°")
+        )
+    for start, origin in (
+        ("folded", "stretch-free folded state, relaxed"),
+        ("pseudocrease-upper", "pseudocrease model (upper crease folded), relaxed"),
+        ("pseudocrease-lower", "pseudocrease model (lower crease folded), relaxed"),
+    ):
+        other = build_hinge_model(hinge.design, options.phi_max_deg, options.rest, options.attachment, start)
+        try:
+            relaxed = minimize(other.model, other.model.initial_state()).state
+        except MinimizationDidNotConverge:
+            continue  # this design has no such state near the geometric model
+        seeds.append(Seed(hinge.transfer(other, relaxed), origin))
+    return seeds
+
+
+def _branch_row(branch: Branch, p: BranchPoint) -> dict:
+    return {
+        "branch": branch.name,
+        "fold_state": p.label,
+        "phi_deg": math.degrees(p.phi),
+        "energy": p.energy,
+        "stretching": p.stretching,
+        "bending": p.bending,
+        "moment": p.moment,
+        "y": p.y,
+        "z": p.z,
+        "negative_eigenvalues": p.negative_eigenvalues,
+        **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
+    }
 
 
 def _initial_state(hinge: HingeModel, start: Equilibrium) -> dict:
@@ -374,13 +441,17 @@ def _write_states(out: Path, hinge: HingeModel, path: PhysicalPath) -> None:
     )
 
 
-def _write_figures(out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict) -> None:
+def _write_figures(
+    out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict, branch_rows: list[dict]
+) -> None:
     from curvefold.viz import study_figures as fig
     from curvefold.viz.states import plot_states
 
     title = f"curvefold {hinge.design.name}"
     jumps, stable = summary["jumps"], summary["stable_states"]
     fig.plot_energy_vs_rotation(out / "energy_vs_rotation.png", rows, jumps, stable, title)
+    if branch_rows:
+        fig.plot_branch_catalogue(out / "branch_catalogue.png", branch_rows, rows, jumps, title)
     fig.plot_handle_trace(out / "handle_trace.png", rows, title)
     fig.plot_branches_3d(out / "branches_3d.png", rows, stable, title)
     fig.plot_energy_split(out / "energy_split.png", rows, jumps, title)

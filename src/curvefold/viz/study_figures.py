@@ -20,6 +20,7 @@ pyplot state) and saved at 150 dpi.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Iterable, Sequence
@@ -40,6 +41,7 @@ from curvefold.io._paths import output_path
 __all__ = [
     "BRANCH_COLORS",
     "branch_colors",
+    "plot_branch_catalogue",
     "plot_branches_3d",
     "plot_energy_split",
     "plot_energy_vs_rotation",
@@ -153,6 +155,68 @@ def plot_energy_vs_rotation(
                 [], [], color="tab:red", marker="x", linestyle="none", label="unstable (negative eigenvalue)"
             )
         )
+    _two_legends(ax, _branch_handles(colors), styles)
+    return _save(fig, target)
+
+
+def plot_branch_catalogue(
+    path_png: str | os.PathLike[str],
+    branch_rows: Sequence[Record],
+    path_rows: Sequence[Record] = (),
+    jumps: Sequence[Record] = (),
+    title: str = "",
+) -> Path:
+    """Every traced branch's energy against the handle angle, with the physical path over it (Fig. 2E).
+
+    ``branch_rows``: one dict per point of the branch catalogue, in order along each branch, with keys
+    ``branch`` (the curve's name), ``fold_state`` ("0", "1", "1'", "2"), ``phi_deg``, ``energy`` and
+    ``negative_eigenvalues``. Colour is the fold state, line style the stability (solid stable, dotted
+    unstable); the physical path (``path_rows``) is the thin black dashed line and each jump an arrow.
+
+    Returns:
+        The written path.
+    """
+    target = output_path(path_png, SUFFIXES)
+    branch_rows = _checked(branch_rows, "branch_rows", ("branch", "fold_state", "phi_deg", "energy"), True)
+    path_rows = _checked(path_rows, "path_rows", (*_ROW_KEYS, "energy"))
+    jumps = _checked(jumps, "jumps", _JUMP_KEYS)
+    colors = branch_colors([str(r["fold_state"]) for r in branch_rows])
+    fig, ax = _figure((8.0, 5.5))
+    curves: dict[str, list[Record]] = {}
+    for r in branch_rows:
+        curves.setdefault(r["branch"], []).append(r)
+    for points in curves.values():
+        for a, b in itertools.pairwise(points):
+            unstable = (
+                int(a.get("negative_eigenvalues", 0) or 0) > 0
+                or int(b.get("negative_eigenvalues", 0) or 0) > 0
+            )
+            ax.plot(
+                [a["phi_deg"], b["phi_deg"]],
+                [a["energy"], b["energy"]],
+                color=colors[str(b["fold_state"])],
+                linestyle=":" if unstable else "-",
+                linewidth=1.2 if unstable else 2.2,
+            )
+    if path_rows:
+        ax.plot(
+            _column(path_rows, "phi_deg"),
+            _column(path_rows, "energy"),
+            color="black",
+            linestyle="--",
+            linewidth=0.8,
+            zorder=4,
+        )
+    _draw_jump_arrows(ax, jumps)
+    _style(ax, PHI_LABEL, ENERGY_LABEL, title)
+    styles = [
+        Line2D([], [], color="black", linewidth=2.2, label="stable"),
+        Line2D([], [], color="black", linestyle=":", linewidth=1.2, label="unstable"),
+    ]
+    if path_rows:
+        styles.append(Line2D([], [], color="black", linestyle="--", linewidth=0.8, label="physical path"))
+    if jumps:
+        styles.append(_arrow_handle("snap (jump)"))
     _two_legends(ax, _branch_handles(colors), styles)
     return _save(fig, target)
 

@@ -1,0 +1,395 @@
+"""The branch catalogue: every equilibrium branch reachable from a set of seeds, traced both ways.
+
+A **branch** here is a connected curve of equilibria (q, φ), stable or not, traced by pseudo-arclength
+continuation (:func:`curvefold.mechanics.follow`) through its limit points in both directions from a
+seed until it
+
+* leaves the angle range ("φ range"),
+* comes back to where it started ("closed loop"),
+* runs into a branch already traced ("joins <name>": the same curve found twice is kept once),
+* or reaches the step budget ("step budget").
+
+Seeds are stable equilibria: the start of the physical path and each state it snapped to, the relaxed
+stretch-free folded state and the relaxed sharp-pseudocrease models (branches that rotation alone does
+not reach). A seed that lies on a branch already traced is skipped. Along each traced branch the changes
+of inertia are located (:func:`curvefold.mechanics.branching.detect_critical_points`); at a bifurcation
+the branches leaving it along the critical mode are switched to
+(:func:`curvefold.mechanics.branching.switch_branch`) in both directions and traced in turn.
+
+Each point carries its fold state (:func:`curvefold.studies.physical_path.fold_label`), so a curve is
+named by the fold states it passes through in order: "0→2" is the symmetric curve that starts unfolded
+and ends with both creases folded.
+
+Sameness is measured in the continuation's scaled variables ŷ = (q / s_q, λ): a point joins a branch when
+its distance to the branch's polyline is below `join_tolerance` times the local segment length.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curvefold.mechanics import (
+    ContinuationOptions,
+    NewtonOptions,
+    Path,
+    PathPoint,
+    State,
+    equilibrium_point,
+    follow,
+    newton,
+    smallest_eigenpairs,
+)
+from curvefold.mechanics.branching import CriticalPoint, detect_critical_points, switch_branch
+from curvefold.mechanics.deflation import DeflationDidNotConverge, DeflationOptions, deflated_solve
+from curvefold.studies.hinge import HingeModel
+from curvefold.studies.physical_path import LOCATE, _labeller
+
+__all__ = ["Branch", "BranchPoint", "DeflatedEquilibrium", "Seed", "deflated_equilibria", "explore_branches"]
+
+
+@dataclass
+class Seed:
+    """Where to start tracing: a stable equilibrium and a description of where it came from."""
+
+    state: State
+    origin: str
+    tangent: NDArray[np.float64] | None = None  # set for a switched branch: trace along it only
+
+
+@dataclass
+class BranchPoint:
+    """One equilibrium of a branch (angle rad, energies N·mm, moment N·mm/rad, lengths mm)."""
+
+    phi: float
+    energy: float
+    stretching: float
+    bending: float
+    moment: float
+    y: float
+    z: float
+    negative_eigenvalues: int
+    folds: dict[str, float]
+    label: str
+    state: State = field(repr=False)
+
+
+@dataclass
+class Branch:
+    """A traced curve of equilibria, ordered along it, with its critical points and why it ends."""
+
+    name: str
+    origin: str
+    points: list[BranchPoint]
+    ends: tuple[str, str]
+    critical_points: list[dict] = field(default_factory=list)
+
+    @property
+    def labels(self) -> list[str]:
+        """The fold states along the branch, in order, each once per stretch."""
+        out: list[str] = []
+        for p in self.points:
+            if not out or out[-1] != p.label:
+                out.append(p.label)
+        return out
+
+    def summary(self) -> dict:
+        phis = [math.degrees(p.phi) for p in self.points]
+        stable = [math.degrees(p.phi) for p in self.points if p.negative_eigenvalues == 0]
+        return {
+            "name": self.name,
+            "origin": self.origin,
+            "fold_states": self.labels,
+            "points": len(self.points),
+            "phi_range_deg": [min(phis), max(phis)],
+            "stable_points": len(stable),
+            "stable_phi_range_deg": [min(stable), max(stable)] if stable else None,
+            "energy_range": [min(p.energy for p in self.points), max(p.energy for p in self.points)],
+            "ends": list(self.ends),
+            "critical_points": self.critical_points,
+        }
+
+
+def _scaled(state: State, q_scale: float) -> NDArray[np.float64]:
+    return np.concatenate([state.q / q_scale, [state.lam]])
+
+
+class _Catalogue:
+    """The branches traced so far, as scaled polylines, for the "same curve" test."""
+
+    def __init__(self, q_scale: float, tolerance: float) -> None:
+        self.q_scale, self.tolerance = q_scale, tolerance
+        self.polylines: list[tuple[str, NDArray[np.float64]]] = []
+
+    def nearest(self, state: State) -> tuple[str | None, float]:
+        """The branch whose polyline passes closest to `state`, and the distance relative to the local
+        segment length (inf if none)."""
+        y = _scaled(state, self.q_scale)
+        best: tuple[str | None, float] = (None, math.inf)
+        for name, line in self.polylines:
+            if len(line) < 2:
+                continue
+            a, b = line[:-1], line[1:]
+            ab = b - a
+            length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+            t = np.clip(np.einsum("ij,ij->i", y - a, ab) / length2, 0.0, 1.0)
+            d = np.linalg.norm(y - a - t[:, None] * ab, axis=1) / np.sqrt(length2)
+            i = int(np.argmin(d))
+            if d[i] < best[1]:
+                best = (name, float(d[i]))
+        return best
+
+    def holds(self, state: State) -> str | None:
+        name, d = self.nearest(state)
+        return name if d < self.tolerance else None
+
+
+def explore_branches(
+    hinge: HingeModel,
+    seeds: list[Seed],
+    phi_range_deg: tuple[float, float],
+    max_step_deg: float = 4.0,
+    max_points: int = 60,
+    fold_fraction: float = 0.5,
+    join_tolerance: float = 0.1,
+    switch_depth: int = 1,
+    on_branch: Callable[[Branch], None] | None = None,
+    done: list[Branch] | None = None,
+) -> list[Branch]:
+    """Trace the branches through `seeds` (module docstring).
+
+    Args:
+        seeds: stable equilibria of `hinge.model` to start from, in order.
+        phi_range_deg: the angles [deg] between which branches are traced.
+        max_step_deg: the largest change of φ in one continuation step [deg].
+        max_points: the step budget in each direction from a seed.
+        fold_fraction: fold-state threshold as a fraction of the stretch-free folds (branch names).
+        join_tolerance: distance to a traced polyline, relative to its local segment length, below
+            which a point is on that branch.
+        switch_depth: how many generations of bifurcations are switched at (0: none).
+        on_branch: called with each finished branch (saving).
+        done: branches already traced (from a checkpoint); their seeds are not traced again.
+    """
+    model = hinge.model
+    label = _labeller(hinge, fold_fraction)
+    q_scale = equilibrium_point(model, model.initial_state()).q_scale
+    catalogue = _Catalogue(q_scale, join_tolerance)
+    branches = list(done or [])
+    for b in branches:
+        catalogue.polylines.append((b.name, np.array([_scaled(p.state, q_scale) for p in b.points])))
+    lam_lo, lam_hi = (hinge.lam(math.radians(a)) for a in phi_range_deg)
+    options = ContinuationOptions(
+        ds=0.25 * math.radians(max_step_deg) / hinge.phi_max,
+        ds_max=10 * math.radians(max_step_deg) / hinge.phi_max,
+        ds_min=1e-6,
+        lam_step_max=math.radians(max_step_deg) / hinge.phi_max,
+        max_correction=0.5,
+        max_steps=max_points,
+        lam_min=lam_lo,
+        lam_max=lam_hi,
+    )
+    queue = [(seed, 0) for seed in seeds]
+    while queue:
+        seed, depth = queue.pop(0)
+        if seed.tangent is None and catalogue.holds(seed.state) is not None:
+            continue
+        branch, bifurcations = _trace(hinge, seed, options, q_scale, catalogue, label, len(branches))
+        branches.append(branch)
+        catalogue.polylines.append(
+            (branch.name, np.array([_scaled(p.state, q_scale) for p in branch.points]))
+        )
+        if on_branch:
+            on_branch(branch)
+        if depth < switch_depth:
+            queue += [(s, depth + 1) for s in _switched(hinge, branch, bifurcations, q_scale)]
+    return branches
+
+
+def _point(hinge: HingeModel, p: PathPoint, label: Callable[[dict[str, float]], str]) -> BranchPoint:
+    y, z = hinge.handle_translation(p.state)
+    folds = hinge.fold_angles(p.state)
+    return BranchPoint(
+        hinge.phi(p.state),
+        p.potential,
+        p.stretching,
+        p.bending,
+        hinge.moment(p.state),
+        y,
+        z,
+        p.inertia.negative if p.inertia is not None else -1,
+        folds,
+        label(folds),
+        p.state,
+    )
+
+
+def _trace(
+    hinge: HingeModel,
+    seed: Seed,
+    options: ContinuationOptions,
+    q_scale: float,
+    catalogue: _Catalogue,
+    label: Callable[[dict[str, float]], str],
+    index: int,
+) -> tuple[Branch, list[CriticalPoint]]:
+    """The branch through `seed`, and the bifurcations located on it."""
+    model = hinge.model
+    res = newton(model, seed.state, NewtonOptions(merit="residual"))
+    state = model.commit(res.state) if res.converged else seed.state
+    sides: list[tuple[list[PathPoint], str]] = []
+    start = equilibrium_point(model, state, hinge.probes, q_scale)
+    directions = [1.0] if seed.tangent is not None else [1.0, -1.0]
+    for sign in directions:
+        tangent = seed.tangent if seed.tangent is not None else sign * start.tangent
+        first = PathPoint(start.lam, state, 0, 0, 0, start.inertia, {}, tangent, 0, q_scale)
+        points, end = [], "step budget"
+        steps = follow(model, first, options, hinge.probes)
+        origin = _scaled(state, q_scale)
+        travelled = 0.0
+        previous = origin
+        while True:
+            try:
+                p = next(steps)
+            except StopIteration as stop:
+                end = {"load factor limit reached": "φ range", "max_steps reached": "step budget"}.get(
+                    stop.value, stop.value
+                )
+                break
+            points.append(p)
+            y = _scaled(p.state, q_scale)
+            travelled += float(np.linalg.norm(y - previous))
+            previous = y
+            # a curve that comes back to its start is closed; the first steps are always near the seed
+            if len(points) > 3 and np.linalg.norm(y - origin) < 0.5 * travelled / len(points):
+                end = "closed loop"
+                break
+            if len(points) > 2:
+                joined = catalogue.holds(p.state)
+                if joined is not None:
+                    end = f"joins {joined}"
+                    break
+        sides.append((points, end))
+    forward, end_forward = sides[0]
+    backward, end_backward = sides[1] if len(sides) > 1 else ([], "bifurcation")
+    seed_point = equilibrium_point(model, state, hinge.probes, q_scale)
+    # the backward side, reversed, with its tangents turned to point along the branch's order
+    ordered = [
+        *(dataclasses.replace(p, tangent=-p.tangent) for p in reversed(backward)),
+        seed_point,
+        *forward,
+    ]
+    points = [_point(hinge, p, label) for p in ordered]
+    branch = Branch("", seed.origin, points, (end_backward, end_forward))
+    branch.name = f"B{index}: " + "→".join(branch.labels)
+    path = Path(ordered, q_scale=q_scale)
+    critical = detect_critical_points(model, path, LOCATE)
+    branch.critical_points = [
+        {
+            "kind": c.kind,
+            "phi_deg": math.degrees(hinge.phi(c.state)),
+            "energy": model.energy(c.state),
+            "negative_eigenvalues": [c.inertia_before.negative, c.inertia_after.negative],
+            "located": c.converged,
+        }
+        for c in critical
+    ]
+    return branch, [c for c in critical if c.kind == "bifurcation"]
+
+
+def _switched(
+    hinge: HingeModel, branch: Branch, bifurcations: list[CriticalPoint], q_scale: float
+) -> list[Seed]:
+    """Seeds on the branches leaving each bifurcation of `branch`, along ± the critical mode."""
+    seeds = []
+    for critical in bifurcations:
+        phi = math.degrees(hinge.phi(critical.state))
+        for sign in (1.0, -1.0):
+            try:
+                state = switch_branch(hinge.model, critical, sign)
+            except RuntimeError:
+                continue
+            chord = _scaled(state, q_scale) - _scaled(critical.state, q_scale)
+            seeds.append(
+                Seed(
+                    state,
+                    f"bifurcation of {branch.name} at φ = {phi:.2f}° ({'+-'[sign < 0]} mode)",
+                    chord / np.linalg.norm(chord),
+                )
+            )
+    return seeds
+
+
+@dataclass
+class DeflatedEquilibrium:
+    """An equilibrium found by deflation at a fixed angle, and which traced branch holds it (if any)."""
+
+    phi: float
+    energy: float
+    negative_eigenvalues: int
+    label: str
+    on_branch: str | None
+    state: State = field(repr=False)
+
+    def summary(self) -> dict:
+        return {
+            "phi_deg": math.degrees(self.phi),
+            "energy": self.energy,
+            "negative_eigenvalues": self.negative_eigenvalues,
+            "fold_state": self.label,
+            "on_branch": self.on_branch,
+        }
+
+
+def deflated_equilibria(
+    hinge: HingeModel,
+    known: list[State],
+    branches: list[Branch] = (),
+    modes: int = 3,
+    fold_fraction: float = 0.5,
+    join_tolerance: float = 0.1,
+    options: DeflationOptions | None = None,
+) -> list[DeflatedEquilibrium]:
+    """Equilibria at the angle of `known` (states at one λ) other than `known`, by deflated Newton.
+
+    The guesses are the first known state pushed along ± each of its `modes` lowest eigenvectors (2 % of
+    the handle width, as a snap is); every solution found is deflated too, so each is found once. Each is
+    matched against `branches` (the branch holding it, or None: a solution no traced branch reaches).
+    """
+    model = hinge.model
+    label = _labeller(hinge, fold_fraction)
+    q_scale = equilibrium_point(model, model.initial_state()).q_scale
+    catalogue = _Catalogue(q_scale, join_tolerance)
+    for b in branches:
+        catalogue.polylines.append((b.name, np.array([_scaled(p.state, q_scale) for p in b.points])))
+    base = known[0]
+    ev = model.evaluate(base, hessian=True)
+    _, vectors = smallest_eigenpairs(ev.hessian, k=modes)
+    deflated = list(known)
+    found = []
+    for k in range(vectors.shape[1]):
+        kick = 0.02 * hinge.design.handle_width * vectors[:, k] / np.max(np.abs(vectors[:, k]))
+        for sign in (1.0, -1.0):
+            guess = State(base.q + sign * kick, base.lam, base.refs)
+            try:
+                result = deflated_solve(model, guess, deflated, options)
+            except DeflationDidNotConverge:
+                continue
+            state = model.commit(result.state)
+            deflated.append(state)
+            folds = hinge.fold_angles(state)
+            found.append(
+                DeflatedEquilibrium(
+                    hinge.phi(state),
+                    model.energy(state),
+                    result.inertia.negative if result.inertia is not None else -1,
+                    label(folds),
+                    catalogue.holds(state),
+                    state,
+                )
+            )
+    return found

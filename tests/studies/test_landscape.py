@@ -1,0 +1,111 @@
+"""The branch catalogue on a coarse reference hinge: mirror branches, honest critical points, no duplicates,
+and deflation at a fixed angle."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curvefold.designs.presets import reference
+from curvefold.mechanics import factorize
+from curvefold.mechanics.deflation import DeflationOptions
+from curvefold.mechanics.minimize import minimize
+from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.landscape import Seed, deflated_equilibria, explore_branches
+from curvefold.studies.physical_path import physical_path
+
+
+@pytest.fixture(scope="module")
+def design():
+    return reference(mesh_size=6.0)
+
+
+@pytest.fixture(scope="module")
+def hinge(design):
+    return build_hinge_model(design, 110.0)
+
+
+@pytest.fixture(scope="module")
+def fine_design():
+    # the mirror test needs a mesh whose asymmetry is small: 3 mm (up to 2 % apart on the 6 mm mesh)
+    return reference(mesh_size=3.0)
+
+
+@pytest.fixture(scope="module")
+def fine_hinge(fine_design):
+    return build_hinge_model(fine_design, 110.0)
+
+
+def _relaxed_seed(hinge, design, start):
+    other = build_hinge_model(design, 110.0, start=start)
+    relaxed = minimize(other.model, other.model.initial_state()).state
+    return other, relaxed, Seed(hinge.transfer(other, relaxed), start)
+
+
+@pytest.fixture(scope="module")
+def mirror_branches(fine_hinge, fine_design):
+    hinge, design = fine_hinge, fine_design
+    seeds = [_relaxed_seed(hinge, design, s)[2] for s in ("pseudocrease-upper", "pseudocrease-lower")]
+    # the same seed twice: the second lies on the first branch and must not be traced again
+    return explore_branches(hinge, [*seeds, seeds[0]], (60.0, 100.0), max_step_deg=5.0, max_points=12)
+
+
+def test_transfer_keeps_the_shape_and_the_energy(hinge, design):
+    """A state of a model started elsewhere, carried into the designed-start model, is the same shell."""
+    other, relaxed, seed = _relaxed_seed(hinge, design, "pseudocrease-lower")
+    assert hinge.phi(seed.state) == pytest.approx(other.phi(relaxed), abs=1e-12)
+    assert np.abs(hinge.model.positions(seed.state) - other.model.positions(relaxed)).max() < 1e-3
+    assert hinge.model.energy(seed.state) == pytest.approx(other.model.energy(relaxed), rel=1e-4)
+
+
+def test_mirror_seeds_trace_mirror_branches_once(mirror_branches):
+    """Branches 1 and 1′ come out as two curves (the repeated seed is skipped) with equal energies at
+    equal angles, to the asymmetry of the unsymmetric 3 mm mesh (0.13 % at 77°). Compared from 74° on:
+    below, each has a small snap near 71° whose angle differs by 0.4° between the two."""
+    assert len(mirror_branches) == 2
+    one, other = mirror_branches
+    assert "1" in one.labels and "1'" in other.labels
+    phi_other = np.array([p.phi for p in other.points])
+    e_other = np.array([p.energy for p in other.points])
+    order = np.argsort(phi_other)
+    compared = 0
+    for p in one.points:
+        if max(phi_other.min(), math.radians(74.0)) < p.phi < phi_other.max() and p.negative_eigenvalues == 0:
+            mirrored = np.interp(p.phi, phi_other[order], e_other[order])
+            assert mirrored == pytest.approx(p.energy, rel=5e-3)
+            compared += 1
+    assert compared >= 3
+
+
+def test_branch_points_are_equilibria_with_their_inertia(fine_hinge, mirror_branches):
+    """Every catalogue point has zero residual and the inertia it reports; the ends say why they end."""
+    for branch in mirror_branches:
+        for p in branch.points[:: max(1, len(branch.points) // 4)]:
+            ev = fine_hinge.model.evaluate(p.state, hessian=True)
+            assert np.linalg.norm(ev.residual) <= 1e-6 * max(ev.force_scale, 1.0)
+            assert factorize(ev.hessian).inertia.negative == p.negative_eigenvalues
+        assert all(
+            end in ("φ range", "step budget", "closed loop") or end.startswith(("joins", "step size"))
+            for end in branch.ends
+        )
+        for c in branch.critical_points:
+            assert c["kind"] in ("limit", "bifurcation")
+            assert abs(c["negative_eigenvalues"][0] - c["negative_eigenvalues"][1]) >= 1
+
+
+def test_deflation_finds_other_equilibria_at_a_fixed_angle(hinge):
+    """At φ = 20° deflation from the path's state finds equilibria that are not it, each a true equilibrium
+    at the same angle, none found twice."""
+    known = physical_path(hinge, [20.0]).points[-1].state
+    found = deflated_equilibria(hinge, [known], modes=2, options=DeflationOptions(max_iter=40))
+    assert found, "deflation found no second equilibrium"
+    states = [known] + [f.state for f in found]
+    for f in found:
+        assert f.phi == pytest.approx(math.radians(20.0), abs=1e-12)
+        ev = hinge.model.evaluate(f.state, hessian=False)
+        assert np.linalg.norm(ev.residual) <= 1e-6 * max(ev.force_scale, 1.0)
+    for i, a in enumerate(states):
+        for b in states[i + 1 :]:
+            assert np.linalg.norm(a.q - b.q) > 1e-6 * (1 + np.linalg.norm(a.q))
