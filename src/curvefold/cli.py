@@ -147,13 +147,29 @@ def run(
         Path | None, typer.Option(help="Run configuration (TOML) holding every option.")
     ] = None,
     quick: Annotated[
-        bool, typer.Option(help="Coarse mesh (3 mm) and 4° steps: a look in about a minute.")
+        bool, typer.Option(help="Coarse mesh (3 mm, default 2 mm) and 4° steps: a look in about a minute.")
     ] = False,
     phi_max: Annotated[
         float | None, typer.Option(help="Largest handle rotation [deg] (default 110).")
     ] = None,
     rest: Annotated[str | None, typer.Option(help="Rest shape: designed or flat.")] = None,
     attachment: Annotated[str | None, typer.Option(help="Crease attachment: pinned or clamped.")] = None,
+    branches: Annotated[
+        bool | None,
+        typer.Option(
+            "--branches/--no-branches",
+            help="Trace the branch catalogue (every branch both ways, switching at bifurcations).",
+            show_default="branches",
+        ),
+    ] = None,
+    deflation: Annotated[
+        bool | None,
+        typer.Option(
+            "--deflation/--no-deflation",
+            help="Search other equilibria at each stable state's angle by deflation (slow).",
+            show_default="no-deflation",
+        ),
+    ] = None,
     R: ROpt = None,
     theta: ThetaOpt = None,
     s0: S0Opt = None,
@@ -177,6 +193,7 @@ def run(
 
     from curvefold.mechanics import NewtonDidNotConverge
     from curvefold.mechanics.minimize import MinimizationDidNotConverge
+    from curvefold.studies.physical_path import PathFollowingFailed
     from curvefold.studies.run import RunOptions, run_study
 
     try:
@@ -184,7 +201,14 @@ def run(
     except (ValueError, TypeError) as err:
         _fail(str(err))
     options.design.update(_design_parameters(options.preset, locals()))
-    for name, value in (("phi_max_deg", phi_max), ("rest", rest), ("attachment", attachment)):
+    given = (
+        ("phi_max_deg", phi_max),
+        ("rest", rest),
+        ("attachment", attachment),
+        ("branches", branches),
+        ("deflation", deflation),
+    )
+    for name, value in given:
         if value is not None:
             setattr(options, name, value)
     options.quick = options.quick or quick
@@ -210,11 +234,14 @@ def run(
                 info=f"φ = {phi:6.2f}°  branch {p.branch:>2}  E = {p.energy:8.3f} N·mm",
             )
 
+        def on_branch(b) -> None:
+            progress.update(task, info=f"branch catalogue: {b.name} ({len(b.points)} points)")
+
         try:
-            summary = run_study(options, folder, on_point)
+            summary = run_study(options, folder, on_point, on_branch)
         except (ValueError, TypeError) as err:
             _fail(str(err))
-        except (NewtonDidNotConverge, MinimizationDidNotConverge) as err:
+        except (NewtonDidNotConverge, MinimizationDidNotConverge, PathFollowingFailed) as err:
             _fail(
                 f"the solver did not converge; finished equilibria are kept in {folder}/checkpoint.pkl "
                 f"and a rerun resumes from them.\n{err}"

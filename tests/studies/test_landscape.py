@@ -14,7 +14,7 @@ from curvefold.mechanics.deflation import DeflationOptions
 from curvefold.mechanics.minimize import minimize
 from curvefold.studies.hinge import build_hinge_model
 from curvefold.studies.landscape import Seed, deflated_equilibria, explore_branches
-from curvefold.studies.physical_path import physical_path
+from curvefold.studies.physical_path import _labeller, perturb, physical_path
 
 
 @pytest.fixture(scope="module")
@@ -109,3 +109,24 @@ def test_deflation_finds_other_equilibria_at_a_fixed_angle(hinge):
     for i, a in enumerate(states):
         for b in states[i + 1 :]:
             assert np.linalg.norm(a.q - b.q) > 1e-6 * (1 + np.linalg.norm(a.q))
+
+
+def test_a_temporary_handle_force_moves_branch_1_to_its_mirror(fine_hinge, fine_design):
+    """The paper's point forces: pushing the driven handle towards where branch 1′ holds it carries the
+    relaxed branch-1 state over to 1′ (the mirror's energy and handle position); a push half as strong
+    does not, and the shell comes back to branch 1."""
+    hinge = fine_hinge
+    _, _, upper = _relaxed_seed(hinge, fine_design, "pseudocrease-upper")
+    _, _, lower = _relaxed_seed(hinge, fine_design, "pseudocrease-lower")
+    towards = np.subtract(hinge.handle_translation(lower.state), hinge.handle_translation(upper.state))
+    direction = np.array([0.0, towards[0], towards[1]]) / np.linalg.norm(towards)
+    label = _labeller(hinge, 0.5)
+    pushed = perturb(hinge, upper.state, 20.0 * direction)
+    assert label(hinge.fold_angles(pushed)) == "1'"
+    assert hinge.model.energy(pushed) == pytest.approx(hinge.model.energy(lower.state), rel=1e-6)
+    assert hinge.phi(pushed) == pytest.approx(hinge.phi(upper.state), abs=1e-12)
+    back = perturb(hinge, upper.state, 10.0 * direction)
+    assert label(hinge.fold_angles(back)) == "1"
+    assert hinge.model.energy(back) == pytest.approx(hinge.model.energy(upper.state), rel=1e-6)
+    with pytest.raises(ValueError, match="3 finite numbers"):
+        perturb(hinge, upper.state, [1.0, 2.0])

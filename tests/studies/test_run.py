@@ -79,3 +79,28 @@ def test_checkpoint_of_other_options_is_refused(full_run):
     other = RunOptions(design={"mesh_size": 6.0}, phi_max_deg=8.0, max_step_deg=2.0)
     with pytest.raises(ValueError, match="other options"):
         run_study(other, out)
+
+
+def test_perturbations_round_trip_and_bad_ones_are_refused(tmp_path):
+    """Perturbations survive config.toml and land between the right targets; malformed ones are named."""
+    options = RunOptions(
+        perturbations=[
+            {"phi_deg": 60.0, "direction": "unload", "force": [0.0, 1.0, -2.0]},
+            {"phi_deg": 40.0, "direction": "load", "force": [0.0, 0.0, 5.0]},
+        ]
+    )
+    options.check()
+    (tmp_path / "run.toml").write_text(options.to_toml())
+    again = RunOptions.from_toml(tmp_path / "run.toml")
+    assert again.key() == options.key()
+    angles, forces = again.targets()
+    assert angles == [40.0, 110.0, 60.0, 0.0]
+    assert sorted(forces) == [0, 2] and list(forces[2]) == [0.0, 1.0, -2.0]
+    for bad, match in (
+        ({"phi_deg": 40.0, "direction": "sideways", "force": [0, 0, 1]}, "direction"),
+        ({"phi_deg": 140.0, "direction": "load", "force": [0, 0, 1]}, "phi_deg"),
+        ({"phi_deg": 40.0, "direction": "load", "force": [0, 1]}, "force"),
+        ({"phi_deg": 40.0, "force": [0, 0, 1]}, "must be a table"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            RunOptions(perturbations=[bad]).check()

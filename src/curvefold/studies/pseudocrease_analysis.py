@@ -1,7 +1,8 @@
 """Where the bending energy of a simulated state concentrates, against the sharp-pseudocrease model.
 
 The band is the set of panel faces, away from both creases, whose bending energy density is in the top
-`fraction` of such faces; a plane is fitted to their centroids (least squares, SVD) and its inclination
+`fraction` of such faces; a plane is fitted to their centroids on the designed surface, where the
+model's plane is defined (least squares, SVD), and its inclination
 from the horizontal is measured about the hinge axis direction (x on the reference), with the same sign
 convention as the crease planes (+θ for the top crease plane). The model's prediction is
 :func:`curvefold.geometry.pseudocrease.pseudocrease_state` with the crease that the simulation has folded.
@@ -51,7 +52,9 @@ def pseudocrease_band(hinge: HingeModel, state: State, folded: str, fraction: fl
     count = max(3, round(fraction * len(candidates)))
     band = candidates[np.argsort(density[candidates])[-count:]]
     positions = model.positions(state)
-    centres = positions[faces[band]].mean(axis=1)
+    # the model's plane cuts the designed surface: fit the band where its faces are on that surface
+    # (in the current shape, a band next to the driven handle is turned with it by φ)
+    centres = design.surface.to_3d(centres_flat[band])
     origin = centres.mean(axis=0)
     _, singular, vt = np.linalg.svd(centres - origin)
     normal = vt[2]

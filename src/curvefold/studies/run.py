@@ -44,11 +44,17 @@ from curvefold.io.meshes import write_surface_mesh
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import HingeModel, build_hinge_model
-from curvefold.studies.landscape import Branch, BranchPoint, Seed, explore_branches
+from curvefold.studies.landscape import Branch, BranchPoint, Seed, deflated_equilibria, explore_branches
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 
 __all__ = ["RunOptions", "run_study"]
+
+
+# the run's default mesh: its headline numbers are within 1 % of a mesh twice as fine (docs/study.md)
+# and the whole study (path and branch catalogue) fits in 5 minutes on 2 cores
+RUN_MESH_MM = 2.0
+QUICK_MESH_MM = 3.0
 
 
 @dataclass
@@ -66,7 +72,12 @@ class RunOptions:
             through the path's snaps, the stretch-free folded state and the pseudocrease models, both
             ways through its limit points, with branch switching at bifurcations.
         branch_step_deg, branch_points: largest φ step and step budget per direction of that tracing.
-        quick: a coarse mesh (3 mm), 4° steps and snaps located to 0.1°, for a look in about a minute.
+        deflation: also search, by deflated Newton, for other equilibria at the angle of each stable
+            state (:func:`curvefold.studies.landscape.deflated_equilibria`); slow, off by default.
+        perturbations: temporary forces on the driven handle, each a table ``{phi_deg, direction,
+            force}`` (force [N], 3 components): applied when the path reaches phi_deg in that direction,
+            then removed (:func:`curvefold.studies.physical_path.perturb`).
+        quick: a coarse mesh (3 mm) and 4° steps, for a look in about a minute (default mesh: 2 mm).
     """
 
     preset: str = "reference"
@@ -80,13 +91,16 @@ class RunOptions:
     branches: bool = True
     branch_step_deg: float = 5.0
     branch_points: int = 25
+    deflation: bool = False
+    perturbations: list = field(default_factory=list)
     quick: bool = False
 
     def resolved(self) -> RunOptions:
-        """The options actually used: --quick sets the coarse mesh and steps unless given explicitly."""
+        """The options actually used: the run's mesh (2 mm; --quick: 3 mm, with 4° steps and snaps
+        released 0.1° past their critical point) unless given explicitly."""
         if not self.quick:
-            return self
-        design = {"mesh_size": 3.0, **self.design}
+            return dataclasses.replace(self, design={"mesh_size": RUN_MESH_MM, **self.design})
+        design = {"mesh_size": QUICK_MESH_MM, **self.design}
         steps = {"max_step_deg": max(self.max_step_deg, 4.0), "phi_tol_deg": max(self.phi_tol_deg, 0.1)}
         return dataclasses.replace(self, design=design, **steps)
 
@@ -125,6 +139,35 @@ class RunOptions:
             raise ValueError(f"phi_max_deg = {self.phi_max_deg:g} is out of range: it must be in (0, 180)")
         if not 0 < self.phi_tol_deg < self.max_step_deg:
             raise ValueError("phi_tol_deg must be > 0 and smaller than max_step_deg")
+        for i, p in enumerate(self.perturbations):
+            where = f"perturbations[{i}]"
+            if not isinstance(p, dict) or set(p) != {"phi_deg", "direction", "force"}:
+                raise ValueError(
+                    f"{where} must be a table with phi_deg, direction and force, e.g. "
+                    '{phi_deg = 40.0, direction = "load", force = [0.0, 0.0, -2.0]}'
+                )
+            if p["direction"] not in ("load", "unload"):
+                raise ValueError(f"{where}.direction must be 'load' or 'unload', got {p['direction']!r}")
+            if not 0 < float(p["phi_deg"]) < self.phi_max_deg:
+                raise ValueError(f"{where}.phi_deg = {p['phi_deg']} must be in (0, phi_max_deg)")
+            force = np.asarray(p["force"], dtype=float)
+            if force.shape != (3,) or not np.all(np.isfinite(force)):
+                raise ValueError(f"{where}.force must be 3 numbers [N], got {p['force']!r}")
+
+    def targets(self) -> tuple[list[float], dict[int, np.ndarray]]:
+        """The angles the handle is driven through [deg], and the perturbation force at each target
+        index that has one: loading perturbations, φ_max, unloading perturbations, 0."""
+        loading = sorted(
+            (p for p in self.perturbations if p["direction"] == "load"), key=lambda p: p["phi_deg"]
+        )
+        unloading = sorted(
+            (p for p in self.perturbations if p["direction"] == "unload"), key=lambda p: -p["phi_deg"]
+        )
+        angles = [float(p["phi_deg"]) for p in loading] + [self.phi_max_deg]
+        angles += [float(p["phi_deg"]) for p in unloading] + [0.0]
+        forces = {i: np.asarray(p["force"], float) for i, p in enumerate(loading)}
+        forces |= {len(loading) + 1 + j: np.asarray(p["force"], float) for j, p in enumerate(unloading)}
+        return angles, forces
 
 
 def _toml_value(v) -> str:
@@ -132,7 +175,11 @@ def _toml_value(v) -> str:
         return "true" if v else "false"
     if isinstance(v, str):
         return json.dumps(v)
-    return repr(v)
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    return repr(float(v)) if isinstance(v, np.floating) else repr(v)
 
 
 class _Checkpoint:
@@ -251,8 +298,12 @@ def run_study(
     options: RunOptions,
     out: Path,
     on_point: Callable[[Equilibrium], None] | None = None,
+    on_branch: Callable[[Branch], None] | None = None,
 ) -> dict:
-    """Run the physical path of `options` into folder `out`; returns summary.json's content."""
+    """Run the physical path of `options` into folder `out`; returns summary.json's content.
+
+    `on_point` is called with each equilibrium of the physical path, `on_branch` with each branch of the
+    catalogue, as they are finished (progress display)."""
     options.check()
     used = options.resolved()
     design = PRESETS[used.preset](**used.design)
@@ -272,9 +323,10 @@ def run_study(
         if on_point:
             on_point(p)
 
+    angles, forces = used.targets()
     path = physical_path(
         hinge,
-        [used.phi_max_deg, 0.0],
+        angles,
         used.phi_tol_deg,
         used.max_step_deg,
         used.fold_fraction,
@@ -282,9 +334,17 @@ def run_study(
         on_jump=lambda j: checkpoint.append("jump", j),
         on_target=lambda k: checkpoint.append("targets", k),
         resume=resumed,
+        perturbations=forces,
     )
+    path_done = time.perf_counter()
     folded = folded_rest_state(design, used.rest, used.attachment)
     catalogue: list[Branch] = []
+
+    def record_branch(b: Branch) -> None:
+        checkpoint.append("branch", b)
+        if on_branch:
+            on_branch(b)
+
     if used.branches:
         catalogue = explore_branches(
             hinge,
@@ -293,10 +353,14 @@ def run_study(
             used.branch_step_deg,
             used.branch_points,
             used.fold_fraction,
-            on_branch=lambda b: checkpoint.append("branch", b),
+            on_branch=record_branch,
             done=branches_done,
         )
     elapsed = time.perf_counter() - started
+    timings = {
+        "physical_path_s": path_done - started,
+        "folded_state_and_branches_s": elapsed - (path_done - started),
+    }
     rows = [_row(hinge, p) for p in path.points]
     stable = _stable_states(rows)
     for s in stable:
@@ -305,6 +369,14 @@ def run_study(
             s["pseudocrease"] = pseudocrease_band(
                 hinge, path.points[i].state, PSEUDOCREASE_BRANCHES[s["branch"]]
             )
+    deflation = []
+    if used.deflation:
+        for state in stable:
+            i = _nearest_row(rows, state)
+            found = deflated_equilibria(
+                hinge, [path.points[i].state], catalogue, fold_fraction=used.fold_fraction
+            )
+            deflation.append({"phi_deg": rows[i]["phi_deg"], "found": [f.summary() for f in found]})
     barriers = _barriers(rows, stable)
     loading = [r for r in rows if r["direction"] == "load"]
     first = next((r for r in loading if r["phi_deg"] > 0), None)
@@ -328,9 +400,11 @@ def run_study(
         "jumps": [_jump_record(j) for j in path.jumps],
         "branches": sorted({r["branch"] for r in rows}),
         "branch_catalogue": [b.summary() for b in catalogue],
+        "deflation": deflation,
         "equilibria": len(rows),
         "resumed_from_points": points_before,
         "wall_time_s": elapsed,
+        "timings": timings,
     }
     _write_table(out / "equilibria.csv", rows)
     branch_rows = [_branch_row(b, p) for b in catalogue for p in b.points]
