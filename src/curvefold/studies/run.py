@@ -90,7 +90,7 @@ class RunOptions:
     fold_fraction: float = 0.5
     branches: bool = True
     branch_step_deg: float = 5.0
-    branch_points: int = 25
+    branch_points: int = 40
     deflation: bool = False
     perturbations: list = field(default_factory=list)
     quick: bool = False
@@ -398,6 +398,7 @@ def run_study(
         "peak_moment": max(r["moment"] for r in loading),
         "initial_stiffness": first["moment"] / math.radians(first["phi_deg"]) if first else None,
         "jumps": [_jump_record(j) for j in path.jumps],
+        "hysteresis": _hysteresis(rows, path.jumps),
         "branches": sorted({r["branch"] for r in rows}),
         "branch_catalogue": [b.summary() for b in catalogue],
         "deflation": deflation,
@@ -465,6 +466,30 @@ def _initial_state(hinge: HingeModel, start: Equilibrium) -> dict:
         "bending": start.bending,
         "max_deviation_from_design_mm": float(moved.max()),
         "mean_deviation_from_design_mm": float(moved.mean()),
+    }
+
+
+def _hysteresis(rows: list[dict], jumps: list[Jump]) -> dict:
+    """What the load cycle leaves behind: energy released by the snaps on the way up and down (what a
+    quasi-static cycle dissipates), the work done by the handle over the cycle (∮ M dφ, trapezoidal along
+    the path), and whether the sample came back to where it started."""
+    first, last = rows[0], rows[-1]
+    work = sum(
+        0.5 * (a["moment"] + b["moment"]) * math.radians(b["phi_deg"] - a["phi_deg"])
+        for a, b in pairwise(rows)
+    )
+    return {
+        "released_loading": sum(
+            j.released for j in jumps if j.direction == "load" and j.kind != "perturbation"
+        ),
+        "released_unloading": sum(
+            j.released for j in jumps if j.direction == "unload" and j.kind != "perturbation"
+        ),
+        "handle_work": work,
+        "start": {"branch": first["branch"], "phi_deg": first["phi_deg"], "energy": first["energy"]},
+        "end": {"branch": last["branch"], "phi_deg": last["phi_deg"], "energy": last["energy"]},
+        "returns_to_start": last["branch"] == first["branch"]
+        and abs(last["energy"] - first["energy"]) < 1e-3,
     }
 
 
