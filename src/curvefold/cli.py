@@ -147,7 +147,8 @@ def run(
         Path | None, typer.Option(help="Run configuration (TOML) holding every option.")
     ] = None,
     quick: Annotated[
-        bool, typer.Option(help="Coarse mesh (3 mm, default 2 mm) and 4° steps: a look in about a minute.")
+        bool,
+        typer.Option(help="Coarse mesh (3 mm, default 2 mm), 4° steps, no branch catalogue: about a minute."),
     ] = False,
     phi_max: Annotated[
         float | None, typer.Option(help="Largest handle rotation [deg] (default 110).")
@@ -159,7 +160,7 @@ def run(
         typer.Option(
             "--branches/--no-branches",
             help="Trace the branch catalogue (every branch both ways, switching at bifurcations).",
-            show_default="branches",
+            show_default="branches, no-branches with --quick",
         ),
     ] = None,
     deflation: Annotated[

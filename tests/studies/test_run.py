@@ -36,6 +36,8 @@ def test_results_folder_is_complete(full_run):
         "branches_3d.png",
         "energy_split.png",
         "moment.png",
+        "branches.csv",
+        "branch_catalogue.png",
     ):
         assert (out / name).is_file(), name
     assert len(list((out / "states").glob("point_*.vtu"))) == summary["equilibria"]
@@ -44,6 +46,18 @@ def test_results_folder_is_complete(full_run):
     rows = (out / "equilibria.csv").read_text().splitlines()
     assert rows[0].startswith("direction,branch,phi_deg")
     assert summary["peak_moment"] > 0 and summary["initial_stiffness"] > 0
+    assert (
+        summary["branch_catalogue"]
+        and summary["branch_catalogue"][0]["origin"] == "start of the physical path"
+    )
+    assert not summary["hysteresis"]["released_loading"] and summary["hysteresis"]["returns_to_start"]
+
+
+def test_quick_skips_the_catalogue_unless_asked():
+    assert RunOptions(quick=True).resolved().branches is False
+    assert RunOptions(quick=True, branches=True).resolved().branches is True
+    assert RunOptions().resolved().branches is True
+    assert RunOptions().resolved().design["mesh_size"] == 2.0
 
 
 def test_config_reproduces_the_run(full_run, tmp_path):

@@ -77,8 +77,8 @@ class Equilibrium:
 class Jump:
     """A snap: the branch lost stability at phi_from and the shell came to rest at phi_to.
 
-    `kind` says how the branch ended: "limit point" (no equilibrium beyond it) or "bifurcation" (the
-    branch continues, unstable, past a change of inertia).
+    `kind` says how the branch ended: "limit point" (no equilibrium beyond it), "bifurcation" (the
+    branch continues, unstable, past a change of inertia) or "perturbation" (a temporary force moved it).
     """
 
     phi_from: float
@@ -127,6 +127,24 @@ def _labeller(hinge: HingeModel, fraction: float) -> Callable[[dict[str, float]]
     thresholds = {k: fraction * v for k, v in hinge.stretch_free_folds().items()}
     lower, upper = hinge.design.lower.name, hinge.design.upper.name
     return lambda folds: fold_label(folds, lower, upper, thresholds)
+
+
+def _jump(hinge: HingeModel, before: Equilibrium, after: Equilibrium, kind: str) -> Jump:
+    return Jump(
+        before.phi,
+        after.phi,
+        before.branch,
+        after.branch,
+        before.energy,
+        after.energy,
+        before.stretching,
+        after.stretching,
+        before.bending,
+        after.bending,
+        after.direction,
+        hinge.moment(before.state),
+        kind,
+    )
 
 
 def _equilibrium(
@@ -316,21 +334,7 @@ def physical_path(
                     if (lam - lam_target) * sign > 0:
                         lam = lam_target
                     landed = _equilibrium(hinge, _snap(hinge, critical, mode, lam), 0, direction, label)
-                    jump = Jump(
-                        marginal.phi,
-                        landed.phi,
-                        marginal.branch,
-                        landed.branch,
-                        marginal.energy,
-                        landed.energy,
-                        marginal.stretching,
-                        landed.stretching,
-                        marginal.bending,
-                        landed.bending,
-                        direction,
-                        hinge.moment(marginal.state),
-                        kind,
-                    )
+                    jump = _jump(hinge, marginal, landed, kind)
                     if jump.released > 1e-4 * max(abs(marginal.energy), 1.0):
                         path.jumps.append(jump)
                         if on_jump:
@@ -352,21 +356,7 @@ def physical_path(
             current = _equilibrium(
                 hinge, perturb(hinge, current.state, perturbations[k]), 0, direction, label
             )
-            jump = Jump(
-                before.phi,
-                current.phi,
-                before.branch,
-                current.branch,
-                before.energy,
-                current.energy,
-                before.stretching,
-                current.stretching,
-                before.bending,
-                current.bending,
-                direction,
-                hinge.moment(before.state),
-                "perturbation",
-            )
+            jump = _jump(hinge, before, current, "perturbation")
             path.jumps.append(jump)
             if on_jump:
                 on_jump(jump)

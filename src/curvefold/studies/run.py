@@ -70,14 +70,16 @@ class RunOptions:
             stretch-free fold (branch names).
         branches: also trace the branch catalogue (:mod:`curvefold.studies.landscape`): every branch
             through the path's snaps, the stretch-free folded state and the pseudocrease models, both
-            ways through its limit points, with branch switching at bifurcations.
+            ways through its limit points, with branch switching at bifurcations. Default (None): on,
+            except with `quick`.
         branch_step_deg, branch_points: largest φ step and step budget per direction of that tracing.
         deflation: also search, by deflated Newton, for other equilibria at the angle of each stable
             state (:func:`curvefold.studies.landscape.deflated_equilibria`); slow, off by default.
         perturbations: temporary forces on the driven handle, each a table ``{phi_deg, direction,
             force}`` (force [N], 3 components): applied when the path reaches phi_deg in that direction,
             then removed (:func:`curvefold.studies.physical_path.perturb`).
-        quick: a coarse mesh (3 mm) and 4° steps, for a look in about a minute (default mesh: 2 mm).
+        quick: a coarse mesh (3 mm), 4° steps and no branch catalogue unless asked, for a look at the
+            physical path in about a minute (default mesh: 2 mm).
     """
 
     preset: str = "reference"
@@ -88,7 +90,7 @@ class RunOptions:
     rest: str = "designed"
     attachment: str = "pinned"
     fold_fraction: float = 0.5
-    branches: bool = True
+    branches: bool | None = None
     branch_step_deg: float = 5.0
     branch_points: int = 40
     deflation: bool = False
@@ -98,11 +100,14 @@ class RunOptions:
     def resolved(self) -> RunOptions:
         """The options actually used: the run's mesh (2 mm; --quick: 3 mm, with 4° steps and snaps
         released 0.1° past their critical point) unless given explicitly."""
+        branches = (not self.quick) if self.branches is None else self.branches
         if not self.quick:
-            return dataclasses.replace(self, design={"mesh_size": RUN_MESH_MM, **self.design})
+            return dataclasses.replace(
+                self, design={"mesh_size": RUN_MESH_MM, **self.design}, branches=branches
+            )
         design = {"mesh_size": QUICK_MESH_MM, **self.design}
         steps = {"max_step_deg": max(self.max_step_deg, 4.0), "phi_tol_deg": max(self.phi_tol_deg, 0.1)}
-        return dataclasses.replace(self, design=design, **steps)
+        return dataclasses.replace(self, design=design, branches=branches, **steps)
 
     def key(self) -> str:
         """Hash of the options and version: a checkpoint is reused only under the same key."""
@@ -112,7 +117,7 @@ class RunOptions:
     def to_toml(self) -> str:
         lines = []
         for k, v in dataclasses.asdict(self).items():
-            if k != "design":
+            if k != "design" and v is not None:  # None: the default, which TOML cannot write
                 lines.append(f"{k} = {_toml_value(v)}")
         lines.append("\n[design]")
         lines += [f"{k} = {_toml_value(v)}" for k, v in self.design.items()]
