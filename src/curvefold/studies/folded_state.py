@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from curvefold.designs.design import Design
 from curvefold.studies.hinge import Attachment, RestShape, build_hinge_model
-from curvefold.studies.physical_path import physical_path
+from curvefold.studies.physical_path import Equilibrium, PhysicalPath, physical_path
 
 __all__ = ["FoldedRest", "folded_rest_state"]
 
@@ -26,7 +26,8 @@ class FoldedRest:
     Attributes:
         phi_stretch_free_deg: the geometric prediction [deg].
         phi_rest_deg: where M = 0 on the branch [deg] (None if not found within the search range).
-        energy, stretching, bending: at the rest angle [N·mm] (interpolated).
+        energy, stretching, bending: at the rest angle [N·mm] (the equilibrium there, |M| ≤ 1e-6 of the
+            bracket's moments).
         branch: fold label at the rest angle; moment_at_prediction: M at φ_sf [N·mm/rad].
     """
 
@@ -69,20 +70,26 @@ def folded_rest_state(
     try:
         physical_path(hinge, [target], max_step_deg=max_step_deg, on_point=watch, resume=start)
     except _MomentChangedSignError:
-        a, b = points[-2], points[-1]
-        ma, mb = hinge.moment(a.state), hinge.moment(b.state)
-        w = ma / (ma - mb)
-
-        def mix(x: float, y: float) -> float:
-            return x + w * (y - x)
-
+        rest = _moment_zero(hinge, points[-2], points[-1])
         return FoldedRest(
-            phi_sf,
-            math.degrees(mix(a.phi, b.phi)),
-            mix(a.energy, b.energy),
-            mix(a.stretching, b.stretching),
-            mix(a.bending, b.bending),
-            a.branch,
-            m0,
+            phi_sf, math.degrees(rest.phi), rest.energy, rest.stretching, rest.bending, rest.branch, m0
         )
     return FoldedRest(phi_sf, None, None, None, None, None, m0)
+
+
+def _moment_zero(hinge, a: Equilibrium, b: Equilibrium, iterations: int = 4) -> Equilibrium:
+    """The equilibrium between `a` and `b` (moments of opposite signs) where M = 0, by secant steps in φ,
+    each solved exactly on the branch from the nearer bracket end."""
+    ma, mb = hinge.moment(a.state), hinge.moment(b.state)
+    for _ in range(iterations):
+        phi = a.phi + ma / (ma - mb) * (b.phi - a.phi)
+        near = a if abs(phi - a.phi) <= abs(phi - b.phi) else b
+        c = physical_path(hinge, [math.degrees(phi)], resume=PhysicalPath([near])).points[-1]
+        mc = hinge.moment(c.state)
+        if abs(mc) <= 1e-6 * max(abs(ma), abs(mb)):
+            return c
+        if (mc > 0) == (ma > 0):
+            a, ma = c, mc
+        else:
+            b, mb = c, mc
+    return c

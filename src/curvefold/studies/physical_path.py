@@ -218,11 +218,15 @@ def _at_target(hinge: HingeModel, before: PathPoint, after: PathPoint, lam: floa
     w = (lam - before.lam) / (after.lam - before.lam)
     guess = State((1 - w) * before.state.q + w * after.state.q, lam, after.state.refs)
     res = newton(hinge.model, guess, NewtonOptions(merit="residual"))
-    if not res.converged:
+    if res.converged:
+        return hinge.model.commit(res.state)
+    # both ends are stable: the energy minimiser from the same guess reaches the branch's point at λ
+    try:
+        return minimize(hinge.model, guess).state
+    except MinimizationDidNotConverge:
         raise NewtonDidNotConverge(
             res.reason, res.history, res.state, f"at the target angle {math.degrees(hinge.phi(guess)):.3f}°"
-        )
-    return hinge.model.commit(res.state)
+        ) from None
 
 
 def perturb(hinge: HingeModel, state: State, force: NDArray[np.float64]) -> State:
@@ -299,8 +303,9 @@ def physical_path(
         sign = 1.0 if lam_target >= current.state.lam else -1.0
         direction = "load" if sign > 0 else "unload"
         options = ContinuationOptions(
-            ds=0.25 * dlam_max,
+            ds=dlam_max,
             ds_max=10 * dlam_max,
+            target_iterations=6,
             ds_min=1e-3 * math.radians(phi_tol_deg) / hinge.phi_max,
             lam_step_max=dlam_max,
             max_correction=0.5,
