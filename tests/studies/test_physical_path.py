@@ -60,3 +60,13 @@ def test_snaps_release_energy_and_land_stable(hinge, loading_path):
     biggest = max(loading_path.jumps, key=lambda j: j.released)
     landing = next(p for p in loading_path.points if p.phi == biggest.phi_to)
     assert landing.negative_eigenvalues == 0
+
+
+def test_stiffness_is_the_derivative_of_the_moment_along_the_branch(hinge):
+    """dM/dφ from the Schur complement at an equilibrium equals the central difference of M between the
+    equilibria 0.05° either side of it."""
+    at = physical_path(hinge, [2.0]).points[-1]
+    below = physical_path(hinge, [1.95]).points[-1]
+    above = physical_path(hinge, [2.05]).points[-1]
+    difference = (hinge.moment(above.state) - hinge.moment(below.state)) / (above.phi - below.phi)
+    assert hinge.stiffness(at.state) == pytest.approx(difference, rel=1e-3)

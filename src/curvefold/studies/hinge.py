@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from curvefold.designs.design import Design
-from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, State
+from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, State, factorize
 
 __all__ = ["HingeModel", "build_hinge_model"]
 
@@ -69,6 +69,17 @@ class HingeModel:
         plus = self.model.energy(State(state.q, state.lam + h, state.refs))
         minus = self.model.energy(State(state.q, state.lam - h, state.refs))
         return (plus - minus) / (2 * h * self.phi_max)
+
+    def stiffness(self, state: State) -> float:
+        """dM/dφ along the equilibrium branch through `state` [N·mm/rad²]: the Schur complement
+        ∂²Π/∂φ² − (∂r/∂φ)ᵀ H⁻¹ ∂r/∂φ, the rotational stiffness the handle feels (positive where the
+        released handle would be stable)."""
+        h = 1e-4
+        energies = [self.model.energy(State(state.q, state.lam + k * h, state.refs)) for k in (-1, 0, 1)]
+        pi_ll = (energies[0] - 2 * energies[1] + energies[2]) / h**2
+        ev = self.model.evaluate(state, hessian=True, dr_dlam=True)
+        coupling = ev.dr_dlam @ factorize(ev.hessian).solve(ev.dr_dlam)
+        return (pi_ll - coupling) / self.phi_max**2
 
     def handle_translation(self, state: State) -> tuple[float, float]:
         """The handle's (y, z) displacement of its axis point [mm] (u1, u2 in the body's plane)."""

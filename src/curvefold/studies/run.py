@@ -384,7 +384,6 @@ def run_study(
             deflation.append({"phi_deg": rows[i]["phi_deg"], "found": [f.summary() for f in found]})
     barriers = _barriers(rows, stable)
     loading = [r for r in rows if r["direction"] == "load"]
-    first = next((r for r in loading if r["phi_deg"] > 0), None)
     summary = {
         "curvefold_version": __version__,
         "options": dataclasses.asdict(used),
@@ -401,7 +400,7 @@ def run_study(
         "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
         "peak_moment": max(r["moment"] for r in loading),
-        "initial_stiffness": first["moment"] / math.radians(first["phi_deg"]) if first else None,
+        "initial_stiffness": hinge.stiffness(path.points[0].state),
         "jumps": [_jump_record(j) for j in path.jumps],
         "hysteresis": _hysteresis(rows, path.jumps),
         "branches": sorted({r["branch"] for r in rows}),
