@@ -92,7 +92,7 @@ class RunOptions:
     fold_fraction: float = 0.5
     branches: bool | None = None
     branch_step_deg: float = 5.0
-    branch_points: int = 40
+    branch_points: int = 30
     deflation: bool = False
     perturbations: list = field(default_factory=list)
     quick: bool = False
