@@ -126,6 +126,11 @@ class _Catalogue:
         self.q_scale, self.tolerance = q_scale, tolerance
         self.polylines: list[tuple[str, NDArray[np.float64]]] = []
 
+    def add(self, branch: Branch) -> None:
+        self.polylines.append(
+            (branch.name, np.array([_scaled(p.state, self.q_scale) for p in branch.points]))
+        )
+
     def nearest(self, state: State) -> tuple[str | None, float]:
         """The branch whose polyline passes closest to `state`, and the distance relative to the local
         segment length (inf if none)."""
@@ -181,7 +186,7 @@ def explore_branches(
     catalogue = _Catalogue(q_scale, join_tolerance)
     branches = list(done or [])
     for b in branches:
-        catalogue.polylines.append((b.name, np.array([_scaled(p.state, q_scale) for p in b.points])))
+        catalogue.add(b)
     lam_lo, lam_hi = (hinge.lam(math.radians(a)) for a in phi_range_deg)
     options = ContinuationOptions(
         ds=0.25 * math.radians(max_step_deg) / hinge.phi_max,
@@ -200,9 +205,7 @@ def explore_branches(
             continue
         branch, bifurcations = _trace(hinge, seed, options, q_scale, catalogue, label, len(branches))
         branches.append(branch)
-        catalogue.polylines.append(
-            (branch.name, np.array([_scaled(p.state, q_scale) for p in branch.points]))
-        )
+        catalogue.add(branch)
         if on_branch:
             on_branch(branch)
         if depth < switch_depth:
@@ -365,7 +368,7 @@ def deflated_equilibria(
     q_scale = equilibrium_point(model, model.initial_state()).q_scale
     catalogue = _Catalogue(q_scale, join_tolerance)
     for b in branches:
-        catalogue.polylines.append((b.name, np.array([_scaled(p.state, q_scale) for p in b.points])))
+        catalogue.add(b)
     base = known[0]
     ev = model.evaluate(base, hessian=True)
     _, vectors = smallest_eigenpairs(ev.hessian, k=modes)
