@@ -5,7 +5,16 @@ import numpy as np
 import pytest
 from conftest import central_difference_gradient, irregular_rectangle
 
-from curvefold.mechanics import Material, Model, PlanarRigidBody, RigidBody, Shell, State, meshes
+from curvefold.mechanics import (
+    AxisRigidBody,
+    Material,
+    Model,
+    PlanarRigidBody,
+    RigidBody,
+    Shell,
+    State,
+    meshes,
+)
 
 
 def _strip(nx=6, ny=2, **kw):
@@ -37,6 +46,15 @@ def _models():
     b = m.attach(RigidBody([3.0, 0.5, 0.0]), right, clamp=True)
     b.add_force([0.0, 0.3, -0.5], point=[3.2, 1.0, 0.1]).add_force([0.2, 0, 0], point=[3.0, 0.0, 0.0])
     out["rigid6_clamped"] = m
+    m = Model(shell).fix(left)
+    b = m.attach(AxisRigidBody([0, 1, 0.3], [3.0, 0.5, 0.0]), right, clamp=True)
+    b.prescribe_rotation(0.5).add_moment(0.2).add_force([0.1, -0.2, 0.3], point=[3.1, 0.2, 0.1])
+    out["axis6_clamped_prescribed"] = m
+    m = Model(shell).fix(left).add_crease_spring(left, stiffness=2.0, rest_angle=0.3)
+    b = m.attach(AxisRigidBody([0, 1, 0], [3.0, 0.5, 0.0]), right)
+    m.add_crease_spring(right, stiffness=0.5, rest_angle=-0.2)
+    b.prescribe_rotation(0.4)
+    out["crease_springs"] = m
     return out
 
 
@@ -152,3 +170,26 @@ def test_irregular_mesh_helper_is_valid():
     V, F = irregular_rectangle(1.0, 1.0, 0.01)
     shell = Shell(V, F, 0.1)
     assert shell.n_faces > 100 and len(shell.topology.boundary_edges) > 20
+
+
+def test_axis_body_is_the_planar_body_when_its_extra_dofs_are_held(rng):
+    """With u3, w1, w2 fixed the 6-DOF axis body moves its points as the planar body; its swing tilts the
+    axis and leaves ψ the rotation about the tilted axis."""
+    axis, centre = np.array([0.2, 1.0, 0.4]), np.array([1.0, 2.0, -0.5])
+    planar, free = PlanarRigidBody(axis, centre), AxisRigidBody(axis, centre)
+    X = rng.standard_normal((7, 3))
+    u1, u2, psi = 0.3, -0.4, 1.1
+    ref = free.initial_ref()
+    np.testing.assert_allclose(
+        free.positions([u1, u2, 0.0, psi, 0.0, 0.0], X, ref), planar.positions([u1, u2, psi], X, ref)
+    )
+    swing_only = np.array([0.0, 0.0, 0.0, 0.0, 0.2, -0.3])
+    p = swing_only + np.array([0.0, 0.0, 0.0, psi, 0.0, 0.0])
+    R, swing = free.total_rotation(p, ref), free.total_rotation(swing_only, ref)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-14)
+    # R = (rotation by ψ about the swung axis) · swing
+    twist = R @ swing.T
+    tilted = swing @ free.axis
+    np.testing.assert_allclose(twist @ tilted, tilted, atol=1e-14)
+    assert np.arccos((np.trace(twist) - 1) / 2) == pytest.approx(psi, rel=1e-12)
+    assert np.linalg.norm(tilted - free.axis) > 0.1

@@ -27,12 +27,13 @@ from .linalg import Inertia, SingularMatrixError, factorize, smallest_eigenpairs
 from .material import Material
 from .model import Evaluation, Model, State
 from .newton import NewtonDidNotConverge, NewtonHistory, NewtonOptions, NewtonResult, newton, solve
-from .rigid_body import PlanarRigidBody, RigidBody
+from .rigid_body import AxisRigidBody, PlanarRigidBody, RigidBody
 from .shell import FaceEnergies, RestForms, Shell
 from .stability import StabilityReport, stability
 from .topology import Topology, build_topology
 
 __all__ = [
+    "AxisRigidBody",
     "ContinuationOptions",
     "Evaluation",
     "FaceEnergies",

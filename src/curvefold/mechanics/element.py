@@ -4,9 +4,9 @@ Element unknowns ``u`` (21,): the positions of the stencil's six points (corners
 p0..p2 across edges 0..2), flattened, then the three edge director angles. Per-face parameters ``P`` (19,):
 orientation signs (3), edge kinds (3), ā (4), ā⁻¹ (4), b̄ (4), rest area (1).
 
-The kernels are traced once per director variant: faces are evaluated in chunks of one fixed size, the last
-chunk padded with zero-area faces (which contribute exactly nothing), so a new mesh does not trigger a new
-compilation.
+The kernels are traced once per director variant and chunk size: faces are evaluated in chunks of a few
+fixed sizes, the last chunk padded with zero-area faces (which contribute exactly nothing), so a new mesh
+does not trigger a new compilation.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from .forms import edge_director_term, first_form, second_form, second_form_from
 
 N_ELEMENT_DOFS = 21
 N_PARAMS = 19
-CHUNK_SIZES = (256, 1024)
+CHUNK_SIZES = (128, 256, 512, 1024)
 
 
 def face_energies(u, P, thickness, lam, mu, director="sin"):
@@ -136,12 +136,13 @@ def kernels(director: str = "sin"):
 
 
 def _chunks(m: int):
-    """Yield (start, stop, padded size) covering m faces with the fixed chunk sizes."""
-    big = CHUNK_SIZES[-1]
+    """Yield (start, stop, padded size) covering m faces with the fixed chunk sizes: the largest chunks
+    first, the last one padded by fewer faces than the smallest size (the kernels' cost is linear in the
+    padded size, so padding 376 faces to 1024 would cost 2.7 times 384)."""
     start = 0
     while start < m:
         rest = m - start
-        size = next((c for c in CHUNK_SIZES if c >= rest), big)
+        size = next((c for c in reversed(CHUNK_SIZES) if c <= rest), CHUNK_SIZES[0])
         stop = min(start + size, m)
         yield start, stop, size
         start = stop

@@ -27,9 +27,9 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from . import element
+from . import crease_spring, element, forms
 from .loads import area_load_forces, edge_load_forces, pressure_kernels, rest_normals
-from .rigid_body import FREE, PRESCRIBED, PlanarRigidBody, _Body
+from .rigid_body import FREE, PRESCRIBED, _AxisBody, _Body
 from .shell import FaceEnergies, Shell
 
 _AXES = {"x": 0, "y": 1, "z": 2}
@@ -87,6 +87,7 @@ class Model:
         self._fixed = np.zeros((n, 3), dtype=bool)
         self._rate = np.zeros((n, 3))  # prescribed displacement per unit λ on fixed components
         self._clamped_edges: list[int] = []
+        self._springs: list[tuple[np.ndarray, float, float]] = []  # (edges, k [N/rad], α₀ [rad])
         self._force = np.zeros((n, 3))  # dead nodal forces per unit λ
         self._pressure = 0.0  # follower pressure per unit λ
         self.bodies: list[_Body] = []
@@ -180,6 +181,28 @@ class Model:
         if len(e) == 0:
             raise ValueError(f"{what}: no boundary edge found to clamp")
         return e
+
+    def add_crease_spring(self, vertices: ArrayLike, stiffness: float, rest_angle: float = 0.0) -> Model:
+        """A crease spring (:mod:`.crease_spring`) on the boundary edges between `vertices`: energy
+        ½ k ℓ (α − α₀)² per edge, with k = `stiffness` [N·mm/rad per mm = N/rad] and α₀ = `rest_angle`
+        [rad], α the fold from the support to the panel (positive towards the side the face normals point
+        to), zero in the shell's rest shape.
+
+        The edges' vertices must be fixed (:meth:`fix`) or attached to one rigid body (:meth:`attach`,
+        not clamped) by the time the model is solved: the spring acts between the panel and that support.
+        """
+        if not (np.isfinite(stiffness) and stiffness >= 0.0):
+            raise ValueError(f"crease stiffness must be a finite number ≥ 0 [N/rad], got {stiffness!r}")
+        if not (np.isfinite(rest_angle) and abs(rest_angle) < np.pi):
+            raise ValueError(f"crease rest angle must be in (−π, π) rad, got {rest_angle!r}")
+        e = self._clamp_edges(None, vertices, "add_crease_spring")
+        self._springs.append((e, float(stiffness), float(rest_angle)))
+        self._changed()
+        return self
+
+    def crease_energy(self, state: State) -> float:
+        """Energy stored in the crease springs [N·mm] (0 without springs)."""
+        return float(self.face_energies(state).crease.sum())
 
     # ------------------------------------------------------------------ loads (all ∝ λ)
     def add_nodal_force(self, vertices: ArrayLike, force: ArrayLike) -> Model:
@@ -278,7 +301,7 @@ class Model:
         return self.reduction.full(state)[-self.shell.n_edges :]
 
     def body_dofs(self, state: State, body: _Body) -> NDArray[np.float64]:
-        """All DOFs of a body (free, fixed and prescribed) at the state; planar: (u1, u2, ψ)."""
+        """All DOFs of a body (free, fixed and prescribed) at the state, in the order of its ``dof_names``."""
         return self.reduction.body_p(state, self.bodies.index(body))
 
     def body_rotation(self, state: State, body: _Body) -> NDArray[np.float64]:
@@ -292,7 +315,7 @@ class Model:
         z = r.full(state)
         u = z[r.E]
         es, eb = element.evaluate("energies", u, r.params, *self.shell._consts(), self.shell.director)
-        return FaceEnergies(es, eb, self.shell.rest_area)
+        return FaceEnergies(es, eb, self.shell.rest_area, r.crease_per_face(u))
 
     def rigid_body_modes(self, state: State | None = None) -> tuple[int, list[str]]:
         """Rigid motions of the whole shell that the supports allow: (count, names of the pure ones)."""
@@ -324,11 +347,16 @@ class _Reduction:
             ends = X[top.edges[all_clamped]]
             length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
             ghost_X = ends.mean(axis=1) + length[:, None] * nrm
-        self.n_points = n + n_ghost
-        self.X_all = np.vstack([X, ghost_X])
+        springs = _SpringEdges(model, all_clamped, n + n_ghost)
+        self.springs = springs
+        self.n_points = n + n_ghost + springs.count
+        self.X_all = np.vstack([X, ghost_X, springs.ghost_X])
         self.z_rest = np.concatenate([self.X_all.ravel(), np.zeros(ne)])
         N = self.N = 3 * self.n_points + ne
-        stencil = shell.with_stencil_kinds(all_clamped, ghost_ids) if n_ghost else shell.stencil
+        stencil = shell.with_ghost_points(all_clamped, ghost_ids, forms.CLAMPED) if n_ghost else shell.stencil
+        if springs.count:
+            stencil = shell.with_ghost_points(springs.edges, springs.ghost_ids, forms.FREE, stencil)
+            springs.locate(stencil)
         self.params = shell.params(stencil)
         self.E = stencil.element_dofs(self.n_points)
 
@@ -342,6 +370,8 @@ class _Reduction:
         ghost_of_group = np.split(ghost_ids, np.cumsum([len(g[1]) for g in clamp_groups])[:-1])
         fixed_ghosts = ghost_of_group[0]
         fixed[(3 * fixed_ghosts[:, None] + np.arange(3)).ravel()] = True
+        fixed_spring_ghosts = springs.ghost_ids[springs.owner < 0]
+        fixed[(3 * fixed_spring_ghosts[:, None] + np.arange(3)).ravel()] = True
         for b, verts in enumerate(model._body_vertices):
             clash = verts[np.any(model._fixed[verts], axis=1)]
             if len(clash):
@@ -350,6 +380,7 @@ class _Reduction:
                 )
             attached_to[verts] = b
             attached_to[ghost_of_group[1 + b]] = b
+            attached_to[springs.ghost_ids[springs.owner == b]] = b
         att_dof = np.repeat(attached_to, 3)
         is_att = np.zeros(N, dtype=bool)
         is_att[: 3 * self.n_points] = att_dof >= 0
@@ -387,6 +418,13 @@ class _Reduction:
         self._build_pattern()
         self._force_full = np.zeros(N)
         self._force_full[: 3 * n] = model._force.ravel()
+
+    def crease_per_face(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(m,) crease-spring energy of each face's edges [N·mm], from the element unknowns u (m, 21)."""
+        m = self.shell.n_faces
+        if not self.springs.count:
+            return np.zeros(m)
+        return np.bincount(self.springs.faces, self.springs.energies(u), minlength=m)
 
     # ------------------------------------------------------------------ sparsity pattern
     def _expansion(self):
@@ -511,6 +549,8 @@ class _Reduction:
         u = z[self.E]
         es, eb = element.evaluate("energies", u, self.params, *self.shell._consts(), self.shell.director)
         value = float(es.sum() + eb.sum())
+        if self.springs.count:
+            value += float(self.springs.energies(u).sum())
         value -= state.lam * float(self._force_full @ (z - self.z_rest))
         if self.model._pressure:
             vol = np.asarray(pressure_kernels()["value"](u[:, :9]))
@@ -526,8 +566,8 @@ class _Reduction:
             F, P = self._load_points(b)
             if len(F):
                 value -= state.lam * float(np.sum(F * (body.positions(p, P, state.refs[b]) - P)))
-            if isinstance(body, PlanarRigidBody) and body.moment:
-                value -= state.lam * body.moment * p[2]
+            if isinstance(body, _AxisBody) and body.moment:
+                value -= state.lam * body.moment * p[body.psi_index]
         return value
 
     def evaluate(self, state: State, hessian: bool = True, dr_dlam: bool = False) -> Evaluation:
@@ -545,6 +585,9 @@ class _Reduction:
             es, eb, g_e = element.evaluate("grad", u, self.params, *consts, shell.director)
         t_elements = time.perf_counter() - t_elements
         energy = float(es.sum() + eb.sum()) - lam * float(self._force_full @ (z - self.z_rest))
+        if self.springs.count:
+            spring_energy, g_e, h_e = self.springs.add_to_elements(u, g_e, h_e if need_h else None)
+            energy += spring_energy
         force_scale = np.abs(g_e)
         p_load = self.model._pressure
         gp_unit = None
@@ -598,9 +641,9 @@ class _Reduction:
                 load_p -= Jf.T @ F.ravel()
                 W = np.vstack([W, -lam * F])
                 Xw = np.vstack([X, P])
-            if isinstance(body, PlanarRigidBody) and body.moment:
-                g_p[2] -= lam * body.moment
-                load_p[2] -= body.moment
+            if isinstance(body, _AxisBody) and body.moment:
+                g_p[body.psi_index] -= lam * body.moment
+                load_p[body.psi_index] -= body.moment
             cols = self.body_cols[b]
             free = cols >= 0
             r[cols[free]] += g_p[free]
@@ -689,3 +732,103 @@ class _Reduction:
         null = Vt[rank:]
         pure = [names[k] for k in range(6) if np.linalg.norm(null @ np.eye(6)[k]) > 1.0 - 1e-6]
         return 6 - rank, pure
+
+
+class _SpringEdges:
+    """The crease springs of a model, resolved against its supports: per spring edge its support (−1: the
+    fixed vertices, b: rigid body b), ghost point, face, slot in the face's stencil and constants."""
+
+    def __init__(self, model: Model, clamped: NDArray[np.int64], first_ghost: int) -> None:
+        shell = model.shell
+        top = shell.topology
+        X_rest, X_start = shell.rest_positions, model.start_positions
+        groups = model._springs
+        self.edges = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0, np.int64)
+        self.count = len(self.edges)
+        self.ghost_ids = first_ghost + np.arange(self.count)
+        self.owner = np.zeros(self.count, np.int64)
+        self.ghost_X = np.zeros((self.count, 3))
+        if not self.count:
+            return
+        if len(np.unique(self.edges)) != self.count:
+            raise ValueError("a crease spring is given twice on the same edge")
+        both = np.intersect1d(self.edges, clamped)
+        if len(both):
+            raise ValueError(
+                f"edges {top.edges[both][:5].tolist()} are clamped and carry a crease spring; a clamped edge "
+                "is already rigid, so drop one of the two"
+            )
+        length = np.linalg.norm(X_rest[top.edges[self.edges, 1]] - X_rest[top.edges[self.edges, 0]], axis=1)
+        self.stiffness_length = np.concatenate([np.full(len(g[0]), g[1]) for g in groups]) * length
+        self.rest_angle = np.concatenate([np.full(len(g[0]), g[2]) for g in groups])
+        vertex_body = np.full(shell.n_vertices, -1)
+        for b, verts in enumerate(model._body_vertices):
+            vertex_body[verts] = b
+        ends = top.edges[self.edges]
+        on_body = vertex_body[ends]
+        fixed = np.all(model._fixed[ends], axis=2)
+        self.owner = np.where((on_body[:, 0] == on_body[:, 1]) & (on_body[:, 0] >= 0), on_body[:, 0], -2)
+        self.owner[(self.owner < 0) & np.all(fixed, axis=1)] = -1
+        loose = self.edges[self.owner == -2]
+        if len(loose):
+            raise ValueError(
+                f"crease spring edges {top.edges[loose][:5].tolist()} are neither fixed nor attached to one "
+                "rigid body: a spring acts between the panel and a support, so fix or attach their vertices"
+            )
+        # ghost points: above each edge along the rest normal of its face (α = 0 in the rest shape), then
+        # carried into the starting configuration by the support's rigid motion from rest to start
+        f = top.edge_faces[self.edges, 0]
+        ghost_rest = X_rest[ends].mean(axis=1) + length[:, None] * rest_normals(X_rest, top.faces[f])
+        for owner in np.unique(self.owner):
+            pts = np.unique(ends[self.owner == owner]) if owner < 0 else model._body_vertices[owner]
+            rotation, shift = _rigid_fit(X_rest[pts], X_start[pts])
+            sel = self.owner == owner
+            self.ghost_X[sel] = ghost_rest[sel] @ rotation.T + shift
+        self.faces = f
+
+    def locate(self, stencil) -> None:
+        """Slots of the spring edges in their faces' stencils: local indices (k, 13) into the element
+        unknowns and orientation signs (k,)."""
+        slot = np.argmax(stencil.edges[self.faces] == self.edges[:, None], axis=1)
+        self.local = element._EDGE_LOCAL[slot]
+        self.sign = stencil.sign[self.faces, slot].astype(float)
+
+    def inputs(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(k, 13) spring inputs from the element unknowns u (m, 21)."""
+        return u[self.faces[:, None], self.local]
+
+    def energies(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(k,) spring energies [N·mm]."""
+        return crease_spring.evaluate(
+            "energy", self.inputs(u), self.sign, self.stiffness_length, self.rest_angle
+        )
+
+    def add_to_elements(self, u, g_e, h_e):
+        """Spring energy, and the element gradients (m, 21) and Hessians (m, 21, 21) with the springs'
+        added (copies; h_e may be None)."""
+        energy, g, h = crease_spring.evaluate(
+            "grad_hess", self.inputs(u), self.sign, self.stiffness_length, self.rest_angle
+        )
+        g_e = np.array(g_e)
+        np.add.at(g_e, (self.faces[:, None], self.local), g)
+        if h_e is not None:
+            h_e = np.array(h_e)
+            np.add.at(h_e, (self.faces[:, None, None], self.local[:, :, None], self.local[:, None, :]), h)
+        return float(energy.sum()), g_e, h_e
+
+
+def _rigid_fit(source: NDArray[np.float64], target: NDArray[np.float64]):
+    """Rotation (3, 3) and shift (3,) with target ≈ source Rᵀ + shift (least squares, Kabsch); the identity
+    when the points have not moved. Raises ValueError when they moved but do not fix a rotation."""
+    if np.allclose(source, target, rtol=0.0, atol=1e-12 * (1.0 + np.abs(source).max())):
+        return np.eye(3), np.zeros(3)
+    cs, ct = source.mean(axis=0), target.mean(axis=0)
+    if np.linalg.matrix_rank(source - cs, tol=1e-9 * np.abs(source - cs).max()) < 2:
+        raise ValueError(
+            "a crease spring's support starts away from its rest pose, and its points are collinear, so the "
+            "support's rotation is not known: start the model at rest, or attach more points"
+        )
+    u, _, vt = np.linalg.svd((target - ct).T @ (source - cs))
+    d = np.sign(np.linalg.det(u @ vt))
+    rotation = u @ np.diag([1.0, 1.0, d]) @ vt
+    return rotation, ct - cs @ rotation.T

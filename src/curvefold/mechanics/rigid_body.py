@@ -8,6 +8,9 @@ their rest positions ``X`` [mm]; ``c`` is the body's reference point (rest posit
   through the moving reference point and translations ``u1, u2`` [mm] in the plane normal to ``a``:
   ``x = c + u1 e1 + u2 e2 + R_a(ψ)(X − c)``. Angles add up, so ψ can run to 2π and beyond; a moment ``M``
   about ``a`` has the conservative potential ``−M ψ``.
+* :class:`AxisRigidBody` — 6 DOFs ``p = (u1, u2, u3, ψ, w1, w2)``: the planar body freed to translate along
+  its axis and to tilt it (a swing ``w`` normal to the axis on top of the twist ψ), so a drive can prescribe
+  ψ alone.
 * :class:`RigidBody` — 6 DOFs ``p = (u, ω)``: ``x = c + u + R(ω) R_ref (X − c)``, ``ω`` an incremental
   rotation vector [rad] on top of a reference rotation ``R_ref`` that the solvers update after every converged
   step (:meth:`~curvefold.mechanics.model.Model.commit`), so the rotation vector stays small while the total
@@ -119,7 +122,37 @@ class _Body:
         raise NotImplementedError
 
 
-class PlanarRigidBody(_Body):
+class _AxisBody(_Body):
+    """A body with a rotation axis ``a`` (3,) through its reference point and the rotation ψ about it: the
+    DOF a drive prescribes or a moment about the axis works on. Subclasses set ``psi_index``."""
+
+    psi_index: int
+
+    def __init__(self, axis: ArrayLike, center: ArrayLike, name: str | None = None) -> None:
+        a = np.asarray(axis, dtype=float).reshape(3)
+        if not np.linalg.norm(a) > 0.0:
+            raise ValueError("the rotation axis of a body must be a non-zero vector")
+        self.axis = a / np.linalg.norm(a)
+        self.e1, self.e2 = _orthonormal_pair(self.axis)
+        super().__init__(center, name)
+
+    def prescribe_rotation(self, psi_max: float):
+        """Prescribe ψ = λ ψ_max [rad]."""
+        self.status[self.psi_index] = PRESCRIBED
+        self.rate[self.psi_index] = psi_max
+        return self
+
+    def add_moment(self, moment: float):
+        """Moment [N·mm] about the axis, ∝ λ, potential −λ M ψ (conservative for any ψ)."""
+        self.moment += float(moment)
+        return self
+
+    def translation(self, p) -> np.ndarray:
+        """(3,) displacement of the reference point [mm]."""
+        raise NotImplementedError
+
+
+class PlanarRigidBody(_AxisBody):
     """Rigid body rotating about a fixed axis direction and translating in the plane normal to it (3 DOFs).
 
     Parameters
@@ -130,22 +163,11 @@ class PlanarRigidBody(_Body):
 
     n_dofs = 3
     dof_names = ("u1", "u2", "psi")
-
-    def __init__(self, axis: ArrayLike, center: ArrayLike, name: str | None = None) -> None:
-        a = np.asarray(axis, dtype=float).reshape(3)
-        self.axis = a / np.linalg.norm(a)
-        self.e1, self.e2 = _orthonormal_pair(self.axis)
-        super().__init__(center, name)
+    psi_index = 2
 
     def transform(self, p, X, ref):
         R = axis_angle_matrix(jnp.asarray(self.axis), p[2])
         return self.center + p[0] * self.e1 + p[1] * self.e2 + R @ (X - self.center)
-
-    def prescribe_rotation(self, psi_max: float) -> PlanarRigidBody:
-        """Prescribe ψ = λ ψ_max [rad]."""
-        self.status[2] = PRESCRIBED
-        self.rate[2] = psi_max
-        return self
 
     def prescribe_translation(self, du: ArrayLike) -> PlanarRigidBody:
         """Prescribe the in-plane translation (3,) ∝ λ (its component along the axis must vanish)."""
@@ -156,13 +178,42 @@ class PlanarRigidBody(_Body):
         self.rate[:2] = [du @ self.e1, du @ self.e2]
         return self
 
-    def add_moment(self, moment: float) -> PlanarRigidBody:
-        """Moment [N·mm] about the axis, ∝ λ, potential −λ M ψ (conservative for any ψ)."""
-        self.moment += float(moment)
-        return self
+    def translation(self, p) -> np.ndarray:
+        return p[0] * self.e1 + p[1] * self.e2
 
     def total_rotation(self, p, ref) -> np.ndarray:
         return np.asarray(axis_angle_matrix(jnp.asarray(self.axis), p[2]))
+
+
+class AxisRigidBody(_AxisBody):
+    """Rigid body with all six DOFs, its rotation split into a twist ψ about its own axis and a swing that
+    tilts the axis (6 DOFs ``u1, u2, u3, psi, w1, w2``):
+
+        x = c + u1 e1 + u2 e2 + u3 a + R(w1 e1 + w2 e2) R_a(ψ) (X − c).
+
+    The swing is a rotation vector normal to the rest axis (|w| < π); it carries the axis to R(w) a, and ψ
+    is the rotation about that tilted axis (the swing–twist decomposition). So a drive can prescribe ψ
+    alone and leave the body free to translate and tilt, as a handle gripped by a motor shaft through a
+    universal joint and a sliding coupling.
+    """
+
+    n_dofs = 6
+    dof_names = ("u1", "u2", "u3", "psi", "w1", "w2")
+    psi_index = 3
+
+    def _rotation(self, p):
+        swing = rotation_vector_to_matrix(p[4] * jnp.asarray(self.e1) + p[5] * jnp.asarray(self.e2))
+        return swing @ axis_angle_matrix(jnp.asarray(self.axis), p[3])
+
+    def transform(self, p, X, ref):
+        u = p[0] * self.e1 + p[1] * self.e2 + p[2] * self.axis
+        return self.center + u + self._rotation(p) @ (X - self.center)
+
+    def translation(self, p) -> np.ndarray:
+        return p[0] * self.e1 + p[1] * self.e2 + p[2] * self.axis
+
+    def total_rotation(self, p, ref) -> np.ndarray:
+        return np.asarray(self._rotation(jnp.asarray(p)))
 
 
 class RigidBody(_Body):

@@ -46,11 +46,17 @@ class Stencil:
 
 @dataclass(frozen=True)
 class FaceEnergies:
-    """Per-face energies [N·mm] and energy densities [N·mm/mm² = N/mm]."""
+    """Per-face energies [N·mm] and energy densities [N·mm/mm² = N/mm]; ``crease`` is the energy of the
+    crease springs on the face's boundary edges (zeros without springs, :mod:`.crease_spring`)."""
 
     stretching: NDArray[np.float64]
     bending: NDArray[np.float64]
     rest_area: NDArray[np.float64]
+    crease: NDArray[np.float64] | None = None
+
+    def __post_init__(self) -> None:
+        if self.crease is None:
+            object.__setattr__(self, "crease", np.zeros_like(self.stretching))
 
     @property
     def stretching_density(self) -> NDArray[np.float64]:
@@ -62,7 +68,7 @@ class FaceEnergies:
 
     @property
     def total(self) -> float:
-        return float(self.stretching.sum() + self.bending.sum())
+        return float(self.stretching.sum() + self.bending.sum() + self.crease.sum())
 
 
 class Shell:
@@ -200,16 +206,24 @@ class Shell:
             axis=1,
         )
 
-    def with_stencil_kinds(self, edges: NDArray[np.int64], ghosts: NDArray[np.int64]) -> Stencil:
-        """Stencil with boundary ``edges`` clamped, their director given by the ghost points ``ghosts``."""
-        st = self.stencil
+    def with_ghost_points(
+        self,
+        edges: NDArray[np.int64],
+        ghosts: NDArray[np.int64],
+        kind: int = CLAMPED,
+        stencil: Stencil | None = None,
+    ) -> Stencil:
+        """Stencil (default: the shell's) with the points across boundary ``edges`` set to the ghost points
+        ``ghosts`` and the edges' kind set to ``kind``: CLAMPED (the director is given by the ghost point)
+        or FREE (a free director; the ghost point is read by a crease spring)."""
+        st = self.stencil if stencil is None else stencil
         slot = np.isin(st.edges, edges)
         lookup = dict(zip(edges.tolist(), ghosts.tolist(), strict=True))
         points = st.points.copy()
-        kind = st.kind.copy()
+        kind_value, kind = kind, st.kind.copy()
         f, i = np.nonzero(slot)
         points[f, 3 + i] = [lookup[e] for e in st.edges[f, i].tolist()]
-        kind[f, i] = CLAMPED
+        kind[f, i] = kind_value
         return replace(st, points=points, kind=kind)
 
     # ---------------------------------------------------------------- evaluation
