@@ -155,6 +155,18 @@ def run(
     ] = None,
     rest: Annotated[str | None, typer.Option(help="Rest shape: designed or flat.")] = None,
     attachment: Annotated[str | None, typer.Option(help="Crease attachment: pinned or clamped.")] = None,
+    handle: Annotated[
+        str | None,
+        typer.Option(help="Driven handle: planar (y, z free, the paper's rig) or free (all but φ free)."),
+    ] = None,
+    crease_stiffness: Annotated[
+        float | None,
+        typer.Option(help="Crease spring along both creases [N·mm/rad per mm], for pre-creased sheets."),
+    ] = None,
+    crease_rest: Annotated[
+        float | None,
+        typer.Option(help="Rest fold angle of the crease springs [deg], in the stretch-free fold direction."),
+    ] = None,
     branches: Annotated[
         bool | None,
         typer.Option(
@@ -206,6 +218,9 @@ def run(
         ("phi_max_deg", phi_max),
         ("rest", rest),
         ("attachment", attachment),
+        ("handle", handle),
+        ("crease_stiffness", crease_stiffness),
+        ("crease_rest_deg", crease_rest),
         ("branches", branches),
         ("deflation", deflation),
     )
@@ -248,25 +263,16 @@ def run(
                 f"and a rerun resumes from them.\n{err}"
             )
     table = Table(title=f"curvefold run [bold]{options.preset}[/]: stable states (handle free)")
-    for col in ("branch", "φ* [deg]", "energy [N·mm]", "U_S", "U_B"):
+    springs = options.crease_stiffness > 0
+    energies = ("stretching", "bending", "crease") if springs else ("stretching", "bending")
+    for col in ("branch", "φ* [deg]", "energy [N·mm]", "U_S", "U_B", "U_C")[: 3 + len(energies)]:
         table.add_column(col, justify="right")
-    for s in summary["stable_states"]:
-        table.add_row(
-            s["branch"],
-            f"{s['phi_deg']:.2f}",
-            f"{s['energy']:.3f}",
-            f"{s['stretching']:.3f}",
-            f"{s['bending']:.3f}",
-        )
     folded = summary["folded_state"]
+    rows = [(s["branch"], s) for s in summary["stable_states"]]
     if folded["phi_rest_deg"] is not None:
-        table.add_row(
-            "2 (from the stretch-free state)",
-            f"{folded['phi_rest_deg']:.2f}",
-            f"{folded['energy']:.3f}",
-            f"{folded['stretching']:.3f}",
-            f"{folded['bending']:.3f}",
-        )
+        rows.append(("2 (from the stretch-free state)", {**folded, "phi_deg": folded["phi_rest_deg"]}))
+    for name, s in rows:
+        table.add_row(name, f"{s['phi_deg']:.2f}", f"{s['energy']:.3f}", *(f"{s[k]:.3f}" for k in energies))
     console.print(table)
     for j in summary["jumps"]:
         console.print(

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 from curvefold.designs.design import Design
-from curvefold.studies.hinge import Attachment, RestShape, build_hinge_model
+from curvefold.studies.hinge import Supports, build_hinge_model
 from curvefold.studies.physical_path import Equilibrium, PhysicalPath, physical_path
 
 __all__ = ["FoldedRest", "folded_rest_state"]
@@ -29,6 +29,7 @@ class FoldedRest:
         energy, stretching, bending: at the rest angle [N·mm] (the equilibrium there, |M| ≤ 1e-6 of the
             bracket's moments).
         branch: fold label at the rest angle; moment_at_prediction: M at φ_sf [N·mm/rad].
+        crease: energy in the crease springs at the rest angle [N·mm] (0 without them).
     """
 
     phi_stretch_free_deg: float
@@ -38,20 +39,20 @@ class FoldedRest:
     bending: float | None
     branch: str | None
     moment_at_prediction: float
+    crease: float | None = None
 
 
 def folded_rest_state(
     design: Design,
-    rest: RestShape = "designed",
-    attachment: Attachment = "pinned",
+    supports: Supports | None = None,
     search_deg: float = 40.0,
     max_step_deg: float = 1.0,
 ) -> FoldedRest:
     """Relax the stretch-free folded state and find the handle's rest angle on that branch.
 
-    `rest` and `attachment` are as in :func:`curvefold.studies.hinge.build_hinge_model`.
+    `supports` as in :func:`curvefold.studies.hinge.build_hinge_model` (default: the paper's).
     """
-    hinge = build_hinge_model(design, phi_max_deg=90.0, rest=rest, attachment=attachment, start="folded")
+    hinge = build_hinge_model(design, phi_max_deg=90.0, supports=supports or Supports(), start="folded")
     phi_sf = math.degrees(hinge.phi_offset)
     start = physical_path(hinge, [phi_sf])
     m0 = hinge.moment(start.points[-1].state)
@@ -72,7 +73,14 @@ def folded_rest_state(
     except _MomentChangedSignError:
         rest = _moment_zero(hinge, points[-2], points[-1])
         return FoldedRest(
-            phi_sf, math.degrees(rest.phi), rest.energy, rest.stretching, rest.bending, rest.branch, m0
+            phi_sf,
+            math.degrees(rest.phi),
+            rest.energy,
+            rest.stretching,
+            rest.bending,
+            rest.branch,
+            m0,
+            rest.crease,
         )
     return FoldedRest(phi_sf, None, None, None, None, None, m0)
 

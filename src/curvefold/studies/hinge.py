@@ -3,7 +3,9 @@
 The paper's set-up is the default: the bottom handle is fixed, so the vertices of the bottom crease are
 pinned; the top handle is a rigid body attached along the top crease, driven by a prescribed rotation φ
 about the hinge axis (the line where the crease planes meet, oriented as the design says) with its two
-translations normal to the axis (y, z) free. The load factor λ is φ/φ_max.
+translations normal to the axis (y, z) free. The load factor λ is φ/φ_max. :class:`Supports` holds the
+options: the rest shape, clamped instead of pinned creases, a handle with all six DOFs free but the driven
+rotation, and crease springs (a pre-creased sheet).
 
 Measurements on a solved state (fold angle at each crease, handle pose) live here too, so that branches
 can be named by what the shell does, not by the order they were found in.
@@ -19,13 +21,70 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from curvefold.designs.design import Design
-from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, Shell, State, factorize
+from curvefold.mechanics import (
+    AxisRigidBody,
+    Material,
+    Model,
+    PlanarRigidBody,
+    Probe,
+    Shell,
+    State,
+    factorize,
+)
 
-__all__ = ["HingeModel", "build_hinge_model"]
+__all__ = ["HingeModel", "Supports", "build_hinge_model"]
 
 RestShape = Literal["designed", "flat"]
 Attachment = Literal["pinned", "clamped"]
+HandleDofs = Literal["planar", "free"]
 Start = Literal["designed", "folded", "pseudocrease-upper", "pseudocrease-lower"]
+
+
+@dataclass(frozen=True)
+class Supports:
+    """How the panel is held and what it is made of beyond the shell.
+
+    Attributes:
+        rest: "designed" (stress-free as designed) or "flat" (cut flat and forced into the handles:
+            zero rest curvature, so the sheet is prestressed).
+        attachment: "pinned" (the creases are free hinges, as in the paper) or "clamped".
+        handle: "planar" (the paper's rig: φ driven, the two translations normal to the axis free) or
+            "free" (φ driven about the handle's own axis; the three translations and the two tilts of
+            the axis free, :class:`~curvefold.mechanics.AxisRigidBody`).
+        crease_stiffness: k of a rotational spring along both creases [N·mm/rad per mm of crease =
+            N/rad], for a pre-creased sheet (0: free hinges); needs pinned creases.
+        crease_rest_deg: the springs' rest fold angle [deg], positive in the direction each crease folds
+            in the stretch-free folded state (0: the sheet rests as designed).
+    """
+
+    rest: RestShape = "designed"
+    attachment: Attachment = "pinned"
+    handle: HandleDofs = "planar"
+    crease_stiffness: float = 0.0
+    crease_rest_deg: float = 0.0
+
+    def check(self) -> None:
+        if self.rest not in ("designed", "flat"):
+            raise ValueError(f"rest must be 'designed' or 'flat', got {self.rest!r}")
+        if self.attachment not in ("pinned", "clamped"):
+            raise ValueError(f"attachment must be 'pinned' or 'clamped', got {self.attachment!r}")
+        if self.handle not in ("planar", "free"):
+            raise ValueError(f"handle must be 'planar' or 'free', got {self.handle!r}")
+        if not (math.isfinite(self.crease_stiffness) and self.crease_stiffness >= 0.0):
+            raise ValueError(f"crease_stiffness must be ≥ 0 [N/rad], got {self.crease_stiffness!r}")
+        if not abs(self.crease_rest_deg) < 180.0:
+            raise ValueError(f"crease_rest_deg must be in (−180, 180), got {self.crease_rest_deg!r}")
+        if self.crease_stiffness > 0.0 and self.attachment == "clamped":
+            raise ValueError(
+                "crease springs need pinned creases: a clamped crease is already rigid "
+                "(set attachment = 'pinned', or crease_stiffness = 0)"
+            )
+        if self.crease_rest_deg != 0.0 and self.crease_stiffness == 0.0:
+            raise ValueError("crease_rest_deg needs crease_stiffness > 0 (without a spring it does nothing)")
+
+    @property
+    def springs(self) -> bool:
+        return self.crease_stiffness > 0.0
 
 
 @dataclass
@@ -35,29 +94,29 @@ class HingeModel:
     Attributes:
         design: the design.
         model: the mechanics model (λ = φ/φ_max).
-        handle: the driven top handle (PlanarRigidBody: dofs u1, u2 in the plane normal to the axis, ψ).
+        handle: the driven top handle: a PlanarRigidBody (u1, u2 in the plane normal to the axis, ψ) or,
+            with the free handle, an AxisRigidBody (u1, u2, u3, ψ, w1, w2).
         phi_max: rotation at λ = 1 [rad].
         bottom, top: panel vertex indices on the bottom and top creases.
         probes: ψ, u1, u2 of the handle, read at every path point.
         phi_offset: the handle rotation [rad] of the model's starting configuration (0 when it starts as
             designed, the stretch-free folded rotation when it starts folded); φ = phi_offset + ψ.
-        rest, attachment: as given to :func:`build_hinge_model`.
+        supports: as given to :func:`build_hinge_model`.
     """
 
     design: Design
     model: Model
-    handle: PlanarRigidBody
+    handle: PlanarRigidBody | AxisRigidBody
     phi_max: float
     bottom: np.ndarray
     top: np.ndarray
     probes: tuple[Probe, ...]
     phi_offset: float = 0.0
-    rest: RestShape = "designed"
-    attachment: Attachment = "pinned"
+    supports: Supports = Supports()
 
     def phi(self, state: State) -> float:
         """Driven-handle rotation [rad] about the hinge axis, from the designed pose."""
-        return self.phi_offset + float(self.model.body_dofs(state, self.handle)[2])
+        return self.phi_offset + float(self.model.body_dofs(state, self.handle)[self.handle.psi_index])
 
     def lam(self, phi: float) -> float:
         """The load factor that prescribes handle rotation `phi` [rad]."""
@@ -81,11 +140,19 @@ class HingeModel:
         coupling = ev.dr_dlam @ factorize(ev.hessian).solve(ev.dr_dlam)
         return (pi_ll - coupling) / self.phi_max**2
 
+    def crease_energy(self, state: State) -> float:
+        """Energy in the crease springs [N·mm] (0 without them)."""
+        return self.model.crease_energy(state) if self.supports.springs else 0.0
+
     def handle_translation(self, state: State) -> tuple[float, float]:
-        """The handle's (y, z) displacement of its axis point [mm] (u1, u2 in the body's plane)."""
-        p = self.model.body_dofs(state, self.handle)
-        offset = p[0] * self.handle.e1 + p[1] * self.handle.e2
+        """The handle's (y, z) displacement of its axis point [mm]."""
+        offset = self.handle.translation(self.model.body_dofs(state, self.handle))
         return float(offset[1]), float(offset[2])
+
+    def handle_rotation(self, state: State) -> np.ndarray:
+        """(3, 3) rotation of the driven handle from its designed pose."""
+        start = Rotation.from_rotvec(self.phi_offset * self.handle.axis).as_matrix()
+        return self.model.body_rotation(state, self.handle) @ start
 
     def transfer(self, other: HingeModel, state: State) -> State:
         """The state of `other` (the same design, started elsewhere) as a state of this model: the same
@@ -95,14 +162,16 @@ class HingeModel:
         n = model.shell.n_vertices
         psi = other.phi(state) - self.phi_offset
         guess = State(np.zeros(red.n_q), psi / self.phi_max, tuple(b.initial_ref() for b in model.bodies))
-        # the handle: the translation (u1, u2) that carries its crease vertices onto other's
+        # the handle: the translation that carries its crease vertices onto other's (tilts start at 0)
         b = model.bodies.index(self.handle)
         cols = red.body_cols[b]
         guess.q[cols[cols >= 0]] = 0.0
         target = other.model.positions(state)
-        moved = model.positions(guess)[self.top] - target[self.top]
-        guess.q[cols[0]] = -float(np.mean(moved @ self.handle.e1))
-        guess.q[cols[1]] = -float(np.mean(moved @ self.handle.e2))
+        moved = np.mean(model.positions(guess)[self.top] - target[self.top], axis=0)
+        directions = {"u1": self.handle.e1, "u2": self.handle.e2, "u3": self.handle.axis}
+        for name, direction in directions.items():
+            if name in self.handle.dof_names and cols[self.handle.dof_names.index(name)] >= 0:
+                guess.q[cols[self.handle.dof_names.index(name)]] = -float(moved @ direction)
         z = red.full(guess)
         z_target = z.copy()
         z_target[: 3 * n] = target.ravel()
@@ -111,59 +180,70 @@ class HingeModel:
         guess.q[:nf] += (z_target - z)[red.free_idx]
         return guess
 
-    def fold_angles(self, state: State) -> dict[str, float]:
-        """Mean fold angle [rad] at each crease: between the panel faces along it and the handle surface."""
-        return self._fold_angles(self.model.positions(state), self.phi(state))
+    def fold_angles(self, state: State, signed: bool = False) -> dict[str, float]:
+        """Mean fold angle [rad] at each crease: between the panel faces along it and the handle surface;
+        `signed`: the rotation from the handle's normal to the panel's about the crease (the sign
+        convention of :mod:`curvefold.mechanics.crease_spring`)."""
+        return self._folds(self.model.positions(state), self.handle_rotation(state), signed)
 
-    def stretch_free_folds(self) -> dict[str, float]:
+    def stretch_free_folds(self, signed: bool = False) -> dict[str, float]:
         """Mean fold angle [rad] at each crease in the design's stretch-free folded state."""
         folded = self.design.states[1]
-        return self._fold_angles(folded.panel_points, folded.handle_rotation)
+        rotation = Rotation.from_rotvec(folded.handle_rotation * self.handle.axis).as_matrix()
+        return self._folds(folded.panel_points, rotation, signed)
 
-    def _fold_angles(self, positions: np.ndarray, phi: float) -> dict[str, float]:
-        faces = self.model.shell.faces
-        rotation = Rotation.from_rotvec(phi * self.handle.axis).as_matrix()
-        out = {}
-        flat = self.design.panel_mesh.vertices
-        for name, vertices, handle_rotation in (
-            (self.design.lower.name, self.bottom, np.eye(3)),
-            (self.design.upper.name, self.top, rotation),
-        ):
-            on = np.zeros(len(positions), dtype=bool)
-            on[vertices] = True
-            edge_faces = np.flatnonzero(on[faces].sum(axis=1) >= 2)
-            p = positions[faces[edge_faces]]
-            n_panel = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-            n_panel /= np.linalg.norm(n_panel, axis=1, keepdims=True)
-            centre = flat[faces[edge_faces]].mean(axis=1)
-            n_handle = self.design.surface.normal(centre) @ handle_rotation.T
-            cos = np.clip(np.sum(n_panel * n_handle, axis=1), -1.0, 1.0)
-            out[name] = float(np.mean(np.arccos(cos)))
-        return out
+    def _folds(self, positions: np.ndarray, rotation: np.ndarray, signed: bool) -> dict[str, float]:
+        """Mean fold [rad] at each crease with the handle turned by `rotation` (3, 3): per face along the
+        crease, the rotation about its crease edge (oriented as the face) from the handle surface's normal
+        to the face's (the sign convention of :mod:`curvefold.mechanics.crease_spring`), or its size."""
+        folds = _crease_folds(self.design, self.model.shell.faces, positions, rotation, self.bottom, self.top)
+        return {k: float(np.mean(v if signed else np.abs(v))) for k, v in folds.items()}
+
+
+def _crease_folds(design: Design, faces, positions, rotation, bottom, top) -> dict[str, np.ndarray]:
+    """Signed fold [rad] of each panel face along each crease (see HingeModel._folds)."""
+    out = {}
+    flat = design.panel_mesh.vertices
+    for name, vertices, handle_rotation in (
+        (design.lower.name, bottom, np.eye(3)),
+        (design.upper.name, top, rotation),
+    ):
+        on = np.zeros(len(positions), dtype=bool)
+        on[vertices] = True
+        edge_faces = np.flatnonzero(on[faces].sum(axis=1) >= 2)
+        corners = faces[edge_faces]
+        p = positions[corners]
+        n_panel = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+        n_panel /= np.linalg.norm(n_panel, axis=1, keepdims=True)
+        centre = flat[corners].mean(axis=1)
+        n_handle = design.surface.normal(centre) @ handle_rotation.T
+        # the crease edge of each face, in the face's cyclic order
+        first = np.argmax(on[corners] & on[np.roll(corners, -1, axis=1)], axis=1)
+        rows = np.arange(len(corners))
+        edge = p[rows, (first + 1) % 3] - p[rows, first]
+        edge /= np.linalg.norm(edge, axis=1, keepdims=True)
+        sine = np.sum(np.cross(n_handle, n_panel) * edge, axis=1)
+        cos = np.sum(n_panel * n_handle, axis=1)
+        out[name] = np.sign(sine) * np.arccos(np.clip(cos, -1.0, 1.0))
+    return out
 
 
 def build_hinge_model(
     design: Design,
     phi_max_deg: float = 120.0,
-    rest: RestShape = "designed",
-    attachment: Attachment = "pinned",
+    supports: Supports = Supports(),
     start: Start = "designed",
 ) -> HingeModel:
-    """The paper's boundary conditions on `design` (see the module docstring).
+    """The paper's boundary conditions on `design` (see the module docstring), with the options of
+    `supports`.
 
     Args:
         phi_max_deg: the handle rotation at load factor 1 [deg].
-        rest: "designed" (stress-free as designed) or "flat" (cut flat and forced into the handles:
-            zero rest curvature, so the sheet is prestressed).
-        attachment: "pinned" (the creases are free hinges, as in the paper) or "clamped".
         start: the configuration at λ = 0: as designed, the stretch-free folded state (panel reflected,
             handle at its predicted rotation), or the sharp-pseudocrease model with the upper or lower crease
             folded — to reach a branch without driving through the others.
     """
-    if rest not in ("designed", "flat"):
-        raise ValueError(f"rest must be 'designed' or 'flat', got {rest!r}")
-    if attachment not in ("pinned", "clamped"):
-        raise ValueError(f"attachment must be 'pinned' or 'clamped', got {attachment!r}")
+    supports.check()
     mesh = design.panel_mesh
     vertices = design.surface.to_3d(mesh.vertices)
     material = Material(E=design.youngs_modulus, nu=design.poisson_ratio)
@@ -172,27 +252,35 @@ def build_hinge_model(
         mesh.faces,
         thickness=design.thickness,
         material=material,
-        rest="flat" if rest == "flat" else "as_given",
+        rest="flat" if supports.rest == "flat" else "as_given",
     )
     bottom = mesh.boundary_vertices(design.lower.name)
     top = mesh.boundary_vertices(design.upper.name)
     point, axis = design.hinge_axis
-    handle = PlanarRigidBody(axis, point, name="top_handle").prescribe_rotation(math.radians(phi_max_deg))
+    body = PlanarRigidBody if supports.handle == "planar" else AxisRigidBody
+    handle = body(axis, point, name="top_handle").prescribe_rotation(math.radians(phi_max_deg))
     positions, offset = _start_configuration(design, start)
     model = Model(shell, positions=positions)
-    if attachment == "clamped":
+    clamped = supports.attachment == "clamped"
+    if clamped:
         model.clamp(vertices=bottom)
     else:
         model.fix(bottom)
-    model.attach(handle, top, clamp=attachment == "clamped")
-    probes = (
-        Probe("psi", body=handle, dof="psi"),
-        Probe("u1", body=handle, dof="u1"),
-        Probe("u2", body=handle, dof="u2"),
-    )
-    return HingeModel(
-        design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset, rest, attachment
-    )
+    model.attach(handle, top, clamp=clamped)
+    if supports.springs:
+        folded = design.states[1]
+        rotation = Rotation.from_rotvec(folded.handle_rotation * handle.axis).as_matrix()
+        signs = {
+            k: np.mean(v)
+            for k, v in _crease_folds(design, shell.faces, folded.panel_points, rotation, bottom, top).items()
+        }
+        rest = math.radians(supports.crease_rest_deg)
+        for name, vertices_on in ((design.lower.name, bottom), (design.upper.name, top)):
+            model.add_crease_spring(
+                vertices_on, supports.crease_stiffness, rest * math.copysign(1.0, signs[name])
+            )
+    probes = tuple(Probe(name, body=handle, dof=name) for name in handle.dof_names)
+    return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset, supports)
 
 
 def _start_configuration(design: Design, start: Start) -> tuple[np.ndarray | None, float]:

@@ -77,6 +77,7 @@ class BranchPoint:
     folds: dict[str, float]
     label: str
     state: State = field(repr=False)
+    crease: float = 0.0  # energy in the crease springs (0 without them)
 
 
 @dataclass
@@ -228,6 +229,7 @@ def _point(hinge: HingeModel, p: PathPoint, label: Callable[[dict[str, float]], 
         folds,
         label(folds),
         p.state,
+        hinge.crease_energy(p.state),
     )
 
 

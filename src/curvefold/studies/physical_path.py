@@ -71,6 +71,7 @@ class Equilibrium:
     direction: str
     state: State = field(repr=False)
     next_step: float = 0.0  # the continuation step to try next from here (0: start afresh)
+    crease: float = 0.0  # energy in the crease springs (0 without them)
 
 
 @dataclass
@@ -166,6 +167,7 @@ def _equilibrium(
         label(folds),
         direction,
         state,
+        crease=float(fe.crease.sum()),
     )
 
 
@@ -241,7 +243,7 @@ def perturb(hinge: HingeModel, state: State, force: NDArray[np.float64]) -> Stat
     if abs(state.lam) < 1e-12:
         raise ValueError("perturbations need a handle angle other than 0 (the loads scale with φ)")
     design = hinge.design
-    pushed = build_hinge_model(design, math.degrees(hinge.phi_max), hinge.rest, hinge.attachment)
+    pushed = build_hinge_model(design, math.degrees(hinge.phi_max), hinge.supports)
     # the model's loads scale with λ: divide by it, so the force is `force` at this angle
     pushed.model.add_nodal_force(hinge.top, force / (len(hinge.top) * state.lam))
     under_load = minimize(pushed.model, pushed.transfer(hinge, state)).state

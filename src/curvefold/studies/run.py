@@ -43,7 +43,7 @@ from curvefold.io._paths import output_folder
 from curvefold.io.meshes import write_surface_mesh
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.folded_state import folded_rest_state
-from curvefold.studies.hinge import HingeModel, build_hinge_model
+from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
 from curvefold.studies.landscape import Branch, BranchPoint, Seed, deflated_equilibria, explore_branches
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
@@ -65,7 +65,10 @@ class RunOptions:
         preset: design preset name; design: its parameter overrides (e.g. {"theta": 70}).
         phi_max_deg: the handle is driven from 0 to this angle and back to 0.
         max_step_deg, phi_tol_deg: largest step along a branch; accuracy of each snap angle.
-        rest: "designed" or "flat" rest shape; attachment: "pinned" or "clamped" creases.
+        rest, attachment, handle, crease_stiffness, crease_rest_deg: how the panel is held
+            (:class:`curvefold.studies.hinge.Supports`): "designed" or "flat" rest shape; "pinned" or
+            "clamped" creases; a "planar" handle (the paper's: y, z free) or a "free" one (all six DOFs
+            but the driven rotation); a crease spring [N/rad] and its rest fold [deg].
         fold_fraction: a crease counts as folded when its mean fold exceeds this fraction of its
             stretch-free fold (branch names).
         branches: also trace the branch catalogue (:mod:`curvefold.studies.landscape`): every branch
@@ -89,6 +92,9 @@ class RunOptions:
     phi_tol_deg: float = 0.05
     rest: str = "designed"
     attachment: str = "pinned"
+    handle: str = "planar"
+    crease_stiffness: float = 0.0
+    crease_rest_deg: float = 0.0
     fold_fraction: float = 0.5
     branches: bool | None = None
     branch_step_deg: float = 5.0
@@ -137,7 +143,11 @@ class RunOptions:
             )
         return cls(**data)
 
+    def supports(self) -> Supports:
+        return Supports(self.rest, self.attachment, self.handle, self.crease_stiffness, self.crease_rest_deg)
+
     def check(self) -> None:
+        self.supports().check()
         if self.preset not in PRESETS:
             raise ValueError(f"unknown preset '{self.preset}'; choose one of: {', '.join(PRESETS)}")
         if not 0 < self.phi_max_deg < 180:
@@ -253,7 +263,8 @@ def _stable_states(rows: list[dict]) -> list[dict]:
         if a["moment"] < 0 <= b["moment"] or (a["moment"] <= 0 < b["moment"]):
             w = -a["moment"] / (b["moment"] - a["moment"])
             state = {
-                k: a[k] + w * (b[k] - a[k]) for k in ("phi_deg", "energy", "stretching", "bending", "y", "z")
+                k: a[k] + w * (b[k] - a[k])
+                for k in ("phi_deg", "energy", "stretching", "bending", "crease", "y", "z")
             }
             state.update(branch=a["branch"], direction=a["direction"])
             states.append(state)
@@ -291,6 +302,7 @@ def _row(hinge: HingeModel, p: Equilibrium) -> dict:
         "energy": p.energy,
         "stretching": p.stretching,
         "bending": p.bending,
+        "crease": p.crease,
         "moment": hinge.moment(p.state),
         "y": p.y,
         "z": p.z,
@@ -315,7 +327,7 @@ def run_study(
     out = output_folder(out)
     (out / "config.toml").write_text(options.to_toml())
     started = time.perf_counter()
-    hinge = build_hinge_model(design, used.phi_max_deg, used.rest, used.attachment)
+    hinge = build_hinge_model(design, used.phi_max_deg, used.supports())
     checkpoint = _Checkpoint(out / "checkpoint.pkl", used.key())
     loaded = checkpoint.load()
     if loaded is None:
@@ -342,7 +354,7 @@ def run_study(
         perturbations=forces,
     )
     path_done = time.perf_counter()
-    folded = folded_rest_state(design, used.rest, used.attachment)
+    folded = folded_rest_state(design, used.supports())
     catalogue: list[Branch] = []
 
     def record_branch(b: Branch) -> None:
@@ -434,7 +446,7 @@ def _seeds(hinge: HingeModel, path: PhysicalPath, options: RunOptions) -> list[S
         ("pseudocrease-upper", "pseudocrease model (upper crease folded), relaxed"),
         ("pseudocrease-lower", "pseudocrease model (lower crease folded), relaxed"),
     ):
-        other = build_hinge_model(hinge.design, options.phi_max_deg, options.rest, options.attachment, start)
+        other = build_hinge_model(hinge.design, options.phi_max_deg, options.supports(), start)
         try:
             relaxed = minimize(other.model, other.model.initial_state()).state
         except MinimizationDidNotConverge:
@@ -451,6 +463,7 @@ def _branch_row(branch: Branch, p: BranchPoint) -> dict:
         "energy": p.energy,
         "stretching": p.stretching,
         "bending": p.bending,
+        "crease": p.crease,
         "moment": p.moment,
         "y": p.y,
         "z": p.z,

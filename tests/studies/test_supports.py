@@ -1,0 +1,81 @@
+"""The set-up options of the hinge model: crease springs and the free (6-DOF) handle."""
+
+import math
+
+import numpy as np
+import pytest
+
+from curvefold.designs.presets import reference
+from curvefold.mechanics import solve
+from curvefold.mechanics.minimize import minimize
+from curvefold.studies.hinge import Supports, build_hinge_model
+
+
+@pytest.fixture(scope="module")
+def design():
+    return reference(mesh_size=6.0)
+
+
+def _k0(design, supports):
+    hinge = build_hinge_model(design, 110.0, supports)
+    return hinge.stiffness(hinge.model.initial_state())
+
+
+def test_crease_springs_stiffen_the_hinge_from_pinned_to_clamped(design):
+    """k = 0 is the pinned crease, k → ∞ the clamped one; in between the initial stiffness grows with k."""
+    pinned = _k0(design, Supports())
+    clamped = _k0(design, Supports(attachment="clamped"))
+    springs = [_k0(design, Supports(crease_stiffness=k)) for k in (1.0, 10.0, 100.0, 1000.0)]
+    assert pinned < springs[0] < springs[1] < springs[2] < springs[3] <= clamped * (1 + 1e-4)
+    assert springs[-1] == pytest.approx(clamped, rel=3e-4)
+    assert springs[0] > pinned * (1 + 1e-3)
+
+
+@pytest.mark.parametrize("rest_deg", [20.0, -20.0])
+def test_crease_rest_angle_stores_its_closed_form_energy_and_folds_its_way(design, rest_deg):
+    """As designed (α = 0 on every crease edge) the springs hold ½ k α₀² times the crease length. Relaxed
+    at φ = 0, each crease folds the way its rest fold says: with the stretch-free fold for α₀ > 0,
+    against it for α₀ < 0."""
+    k = 2.0
+    hinge = build_hinge_model(design, 110.0, Supports(crease_stiffness=k, crease_rest_deg=rest_deg))
+    top = hinge.model.shell.topology
+    creases = np.concatenate([top.edges_within(v) for v in (hinge.bottom, hinge.top)])
+    X = hinge.model.shell.rest_positions
+    length = np.linalg.norm(X[top.edges[creases, 0]] - X[top.edges[creases, 1]], axis=1).sum()
+    start = hinge.model.initial_state()
+    assert hinge.crease_energy(start) == pytest.approx(
+        0.5 * k * length * math.radians(rest_deg) ** 2, rel=1e-9
+    )
+    relaxed = minimize(hinge.model, start).state
+    assert hinge.crease_energy(relaxed) < hinge.crease_energy(start)
+    folds, stretch_free = hinge.fold_angles(relaxed, signed=True), hinge.stretch_free_folds(signed=True)
+    for crease, fold in folds.items():
+        assert np.sign(fold) == np.sign(rest_deg) * np.sign(stretch_free[crease])
+        assert 0.05 * abs(rest_deg) < math.degrees(abs(fold)) < abs(rest_deg)
+
+
+def test_free_handle_moves_in_its_extra_dofs_and_lowers_the_energy(design):
+    """Freeing the handle's axial translation and tilts can only lower the energy at a given rotation (on
+    the branch leaving φ = 0), and the handle uses that freedom."""
+    energies = {}
+    for handle in ("planar", "free"):
+        hinge = build_hinge_model(design, 110.0, Supports(handle=handle))
+        state = solve(hinge.model, lam=math.radians(5.0) / hinge.phi_max, n_steps=2).state
+        assert math.degrees(hinge.phi(state)) == pytest.approx(5.0, abs=1e-9)
+        energies[handle] = hinge.model.energy(state)
+        if handle == "free":
+            p = hinge.model.body_dofs(state, hinge.handle)
+            assert np.abs(p[[2, 4, 5]]).max() > 1e-4  # u3 [mm], the tilts [rad]
+    assert energies["free"] < energies["planar"]
+    assert energies["free"] > 0.9 * energies["planar"]
+
+
+def test_bad_supports_are_refused(design):
+    for supports, match in (
+        (Supports(handle="loose"), "handle must be"),
+        (Supports(crease_stiffness=-1.0), "crease_stiffness"),
+        (Supports(attachment="clamped", crease_stiffness=1.0), "need pinned creases"),
+        (Supports(crease_rest_deg=10.0), "needs crease_stiffness"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            build_hinge_model(design, 110.0, supports)
