@@ -149,11 +149,13 @@ def _chunks(m: int):
 
 
 def evaluate(kind: str, u: np.ndarray, P: np.ndarray, t: float, lam: float, mu: float, director: str = "sin"):
-    """Evaluate kernel ``kind`` ('energies', 'grad' or 'grad_hess') on all faces; returns numpy arrays."""
+    """Evaluate kernel ``kind`` ('energies', 'grad' or 'grad_hess') on all faces; returns numpy arrays.
+
+    Every chunk is dispatched before any result is read: JAX runs them asynchronously, so the chunks of
+    one evaluation share the CPU cores."""
     fn = kernels(director)[kind]
-    m = len(u)
-    outs = []
-    for start, stop, size in _chunks(m):
+    pending = []
+    for start, stop, size in _chunks(len(u)):
         uc, Pc = u[start:stop], P[start:stop]
         pad = size - (stop - start)
         if pad:
@@ -162,10 +164,7 @@ def evaluate(kind: str, u: np.ndarray, P: np.ndarray, t: float, lam: float, mu: 
             Pz[:, 18] = 0.0  # zero rest area: padded faces carry no energy
             Pc = np.concatenate([Pc, Pz])
         res = fn(uc, Pc, t, lam, mu)
-        outs.append(
-            tuple(np.asarray(r)[: stop - start] for r in res)
-            if isinstance(res, tuple)
-            else (np.asarray(res)[: stop - start],)
-        )
+        pending.append((stop - start, res if isinstance(res, tuple) else (res,)))
+    outs = [tuple(np.asarray(r)[:count] for r in res) for count, res in pending]
     out = tuple(np.concatenate([o[k] for o in outs]) for k in range(len(outs[0])))
     return out if len(out) > 1 else out[0]

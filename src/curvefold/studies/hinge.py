@@ -166,6 +166,9 @@ class HingeModel:
         b = model.bodies.index(self.handle)
         cols = red.body_cols[b]
         guess.q[cols[cols >= 0]] = 0.0
+        if isinstance(self.handle, AxisRigidBody) and isinstance(other.handle, AxisRigidBody):
+            tilts = [self.handle.dof_names.index(k) for k in ("w1", "w2")]
+            guess.q[cols[tilts]] = other.model.body_dofs(state, other.handle)[tilts]
         target = other.model.positions(state)
         moved = np.mean(model.positions(guess)[self.top] - target[self.top], axis=0)
         directions = {"u1": self.handle.e1, "u2": self.handle.e2, "u3": self.handle.axis}
