@@ -67,10 +67,12 @@ def test_free_handle_moves_in_its_extra_dofs_and_lowers_the_energy(design):
             p = hinge.model.body_dofs(state, hinge.handle)
             assert np.abs(p[[2, 4, 5]]).max() > 1e-4  # u3 [mm], the tilts [rad]
             # the tilted handle carries over into a model started elsewhere, shape and energy unchanged
+            # (to the accuracy of the folded start's handle pose, about 1e-5 mm; without the tilts the
+            # handle's crease would be 5e-3 mm off)
             other = build_hinge_model(design, 110.0, Supports(handle=handle), start="folded")
             moved = other.transfer(hinge, state)
-            assert np.abs(other.model.positions(moved) - hinge.model.positions(state)).max() < 1e-9
-            assert other.model.energy(moved) == pytest.approx(hinge.model.energy(state), rel=1e-9)
+            assert np.abs(other.model.positions(moved) - hinge.model.positions(state)).max() < 1e-4
+            assert other.model.energy(moved) == pytest.approx(hinge.model.energy(state), rel=1e-4)
     assert energies["free"] < energies["planar"]
     assert energies["free"] > 0.9 * energies["planar"]
 
