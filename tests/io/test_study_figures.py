@@ -127,6 +127,13 @@ def test_energy_split(tmp_path, study):
     # Loading only: the unloading panel says so instead of failing.
     loading = [r for r in rows if r["direction"] == "load"]
     assert_paper_png(plot_energy_split(tmp_path / "loading.png", loading, jumps[:1]))
+    # crease springs: their energy is a fourth curve, which changes the picture
+    with_springs = [{**r, "crease": 0.1 * r["bending"]} for r in rows]
+    without = assert_paper_png(
+        plot_energy_split(tmp_path / "none.png", [{**r, "crease": 0.0} for r in rows], jumps)
+    )
+    springs = assert_paper_png(plot_energy_split(tmp_path / "springs.png", with_springs, jumps))
+    assert without.shape == springs.shape and np.abs(without - springs).max() > 0
 
 
 def test_moment(tmp_path, study):

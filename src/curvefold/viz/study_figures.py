@@ -61,6 +61,7 @@ COMPONENT_STYLE = {  # energy split: colours kept clear of the branch colours
     "energy": {"color": "black", "linestyle": "-", "label": r"total $U = U_S + U_B$"},
     "stretching": {"color": "tab:red", "linestyle": "--", "label": r"stretching $U_S$"},
     "bending": {"color": "tab:purple", "linestyle": "-.", "label": r"bending $U_B$"},
+    "crease": {"color": "tab:olive", "linestyle": ":", "label": r"crease springs $U_C$"},
 }
 DIRECTION_STYLE = {
     "load": {"linestyle": "-", "filled": True, "label": "loading"},
@@ -392,7 +393,12 @@ def plot_energy_split(
     jumps = _checked(jumps, "jumps", _JUMP_KEYS)
     colors = _colors(rows, jumps, ())
     phi = _column(rows, "phi_deg")
-    values = {key: _column(rows, key) for key in COMPONENT_STYLE}
+    # crease springs: drawn when the rows carry them and they store something
+    springs = all("crease" in r for r in rows) and any(r["crease"] != 0 for r in rows)
+    components = {k: v for k, v in COMPONENT_STYLE.items() if k != "crease" or springs}
+    if springs:
+        components["energy"] = {**components["energy"], "label": r"total $U = U_S + U_B + U_C$"}
+    values = {key: _column(rows, key) for key in components}
 
     fig = Figure(figsize=(12.0, 5.0), layout="constrained")
     FigureCanvasAgg(fig)
@@ -427,7 +433,7 @@ def plot_energy_split(
                 linewidth=0,
                 zorder=0,
             )
-        for key, style in COMPONENT_STYLE.items():
+        for key, style in components.items():
             x, v = _broken(phi, values[key], [index for _, _, index in runs])
             ax.plot(
                 x,
@@ -454,14 +460,14 @@ def plot_energy_split(
                 fontsize=LEGEND_SIZE,
                 rotation=90,
             )
-    components = [
+    handles = [
         Line2D([], [], color=s["color"], linestyle=s["linestyle"], linewidth=1.6, label=s["label"])
-        for s in COMPONENT_STYLE.values()
+        for s in components.values()
     ]
     if jumps:
-        components.append(Line2D([], [], color="black", linestyle=":", linewidth=1.2, label="snap (jump)"))
+        handles.append(Line2D([], [], color="black", linestyle=":", linewidth=1.2, label="snap (jump)"))
     bands = [Patch(color=color, alpha=0.25, label=f"branch {name}") for name, color in _ordered(colors)]
-    fig.legend(handles=components + bands, loc="outside right center", fontsize=LEGEND_SIZE)
+    fig.legend(handles=handles + bands, loc="outside right center", fontsize=LEGEND_SIZE)
     if title:
         fig.suptitle(title, fontsize=TITLE_SIZE)
     return _save(fig, target)
