@@ -25,9 +25,12 @@ def test_crease_springs_stiffen_the_hinge_from_pinned_to_clamped(design):
     """k = 0 is the pinned crease, k → ∞ the clamped one; in between the initial stiffness grows with k."""
     pinned = _k0(design, Supports())
     clamped = _k0(design, Supports(attachment="clamped"))
-    springs = [_k0(design, Supports(crease_stiffness=k)) for k in (1.0, 10.0, 100.0, 1000.0)]
-    assert pinned < springs[0] < springs[1] < springs[2] < springs[3] <= clamped * (1 + 1e-4)
-    assert springs[-1] == pytest.approx(clamped, rel=3e-4)
+    stiffness = (1.0, 10.0, 100.0, 1000.0, 1e6)
+    springs = [_k0(design, Supports(crease_stiffness=k)) for k in stiffness]
+    assert all(a < b for a, b in zip(springs[:-1], springs[1:], strict=True))
+    # not above the clamped value, but for the finite difference in φ (a few 1e-6 at k = 1e6)
+    assert pinned < springs[0] and springs[-1] <= clamped * (1 + 1e-5)
+    assert springs[-1] == pytest.approx(clamped, rel=1e-4)
     assert springs[0] > pinned * (1 + 1e-3)
 
 

@@ -132,8 +132,10 @@ class HingeModel:
     def stiffness(self, state: State) -> float:
         """dM/dφ along the equilibrium branch through `state` [N·mm/rad²]: the Schur complement
         ∂²Π/∂φ² − (∂r/∂φ)ᵀ H⁻¹ ∂r/∂φ, the rotational stiffness the handle feels (positive where the
-        released handle would be stable)."""
-        h = 1e-4
+        released handle would be stable). ∂²Π/∂φ² is a central difference with a step of 1e-6 in λ:
+        at fixed unknowns, stiff crease springs make Π strongly non-quadratic in φ, and a step of 1e-4
+        put k0 3 % above the clamped limit at k = 1e6 N/rad."""
+        h = 1e-6
         energies = [self.model.energy(State(state.q, state.lam + k * h, state.refs)) for k in (-1, 0, 1)]
         pi_ll = (energies[0] - 2 * energies[1] + energies[2]) / h**2
         ev = self.model.evaluate(state, hessian=True, dr_dlam=True)
