@@ -1,6 +1,7 @@
 """The set-up options of the hinge model: crease springs and the free (6-DOF) handle."""
 
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -27,7 +28,7 @@ def test_crease_springs_stiffen_the_hinge_from_pinned_to_clamped(design):
     clamped = _k0(design, Supports(attachment="clamped"))
     stiffness = (1.0, 10.0, 100.0, 1000.0, 1e6)
     springs = [_k0(design, Supports(crease_stiffness=k)) for k in stiffness]
-    assert all(a < b for a, b in zip(springs[:-1], springs[1:], strict=True))
+    assert all(a < b for a, b in pairwise(springs))
     # not above the clamped value, but for the finite difference in φ (a few 1e-6 at k = 1e6)
     assert pinned < springs[0] and springs[-1] <= clamped * (1 + 1e-5)
     assert springs[-1] == pytest.approx(clamped, rel=1e-4)
