@@ -99,7 +99,8 @@ class Jump:
     @property
     def released(self) -> float:
         """Energy released [N·mm]: the old branch carried to the landing angle (E + M·Δφ) less the landing."""
-        return self.energy_before + self.moment_before * (self.phi_to - self.phi_from) - self.energy_after
+        carried = self.energy_before + self.moment_before * (self.phi_to - self.phi_from)
+        return float(carried - self.energy_after)
 
 
 @dataclass
