@@ -9,7 +9,15 @@ import numpy as np
 import pytest
 
 from curvefold.designs.presets import reference
-from curvefold.mechanics import factorize
+from curvefold.mechanics import (
+    ContinuationOptions,
+    NewtonOptions,
+    State,
+    equilibrium_point,
+    factorize,
+    follow,
+    newton,
+)
 from curvefold.mechanics.deflation import DeflationOptions
 from curvefold.mechanics.minimize import minimize
 from curvefold.studies.hinge import build_hinge_model
@@ -95,16 +103,40 @@ def test_branch_points_are_equilibria_with_their_inertia(fine_hinge, mirror_bran
             assert abs(c["negative_eigenvalues"][0] - c["negative_eigenvalues"][1]) >= 1
 
 
-def test_deflation_finds_other_equilibria_at_a_fixed_angle(hinge):
-    """At φ = 20° deflation from the path's state finds equilibria that are not it, each a true equilibrium
-    at the same angle, none found twice."""
-    known = physical_path(hinge, [20.0]).points[-1].state
-    found = deflated_equilibria(hinge, [known], modes=2, options=DeflationOptions(max_iter=40))
-    assert found, "deflation found no second equilibrium"
-    states = [known] + [f.state for f in found]
+def test_deflation_finds_the_saddle_that_continuation_traces_through_the_limit_point(hinge):
+    """0.5° below the first big snap (16.02° on this 6 mm mesh) the stable state has a known second
+    solution: the unstable equilibrium on the other side of the limit point, found here independently by
+    arclength continuation through it and Newton at 15.5°. Deflation from the stable state alone finds it
+    (to 1e-8), and every equilibrium it finds is a true one at 15.5°, none found twice."""
+    phi_test = 15.5
+    path = physical_path(hinge, [phi_test, 15.95])
+    assert not path.jumps or math.degrees(path.jumps[-1].phi_from) < 15.0  # still before the big snap
+    stable = next(p for p in path.points if abs(math.degrees(p.phi) - phi_test) < 1e-9)
+    # the known second solution: through the limit point, back down to 15.5° on the unstable side
+    model, dlam = hinge.model, math.radians(0.3) / hinge.phi_max
+    start = equilibrium_point(model, path.points[-1].state, hinge.probes, direction=1.0)
+    options = ContinuationOptions(ds=dlam, ds_max=dlam, lam_step_max=dlam, max_correction=0.5, lam_max=np.inf)
+    lam_test = hinge.lam(math.radians(phi_test))
+    unstable = []
+    for p in follow(model, start, options, hinge.probes):
+        if p.inertia is not None and p.inertia.negative > 0 and p.lam < start.lam:
+            unstable.append(p)
+            if p.lam < lam_test:
+                break
+    assert unstable, "continuation did not come back through the limit point"
+    nearest = min(unstable, key=lambda p: abs(p.lam - lam_test))
+    saddle = newton(
+        model, State(nearest.state.q, lam_test, nearest.state.refs), NewtonOptions(merit="residual")
+    )
+    assert saddle.converged and saddle.factorization.inertia.negative == 1
+
+    found = deflated_equilibria(hinge, [stable.state], modes=2, options=DeflationOptions(max_iter=40))
+    distance = [np.linalg.norm(f.state.q - saddle.state.q) / np.linalg.norm(saddle.state.q) for f in found]
+    assert min(distance) < 1e-8, f"deflation missed the known saddle (closest at {min(distance):.2e})"
+    states = [stable.state] + [f.state for f in found]
     for f in found:
-        assert f.phi == pytest.approx(math.radians(20.0), abs=1e-12)
-        ev = hinge.model.evaluate(f.state, hessian=False)
+        assert f.phi == pytest.approx(math.radians(phi_test), abs=1e-12)
+        ev = model.evaluate(f.state, hessian=False)
         assert np.linalg.norm(ev.residual) <= 1e-6 * max(ev.force_scale, 1.0)
     for i, a in enumerate(states):
         for b in states[i + 1 :]:
