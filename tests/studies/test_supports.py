@@ -70,6 +70,10 @@ def test_free_handle_moves_in_its_extra_dofs_and_lowers_the_energy(design):
         if handle == "free":
             p = hinge.model.body_dofs(state, hinge.handle)
             assert np.abs(p[[2, 4, 5]]).max() > 1e-4  # u3 [mm], the tilts [rad]
+            motion = hinge.handle_free_motion(state)
+            assert motion["tilt"] == pytest.approx(np.hypot(p[4], p[5]))
+        else:
+            assert hinge.handle_free_motion(state) == {}
             # the tilted handle carries over into a model started elsewhere, shape and energy unchanged
             # (to the accuracy of the folded start's handle pose, about 1e-5 mm; without the tilts the
             # handle's crease would be 5e-3 mm off)

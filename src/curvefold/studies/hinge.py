@@ -151,6 +151,14 @@ class HingeModel:
         offset = self.handle.translation(self.model.body_dofs(state, self.handle))
         return float(offset[1]), float(offset[2])
 
+    def handle_free_motion(self, state: State) -> dict[str, float]:
+        """What the free handle does beyond the paper's rig: the axial slide x [mm] of its axis point and
+        the tilt of its axis [rad]; empty for the planar handle."""
+        if not isinstance(self.handle, AxisRigidBody):
+            return {}
+        p = self.model.body_dofs(state, self.handle)
+        return {"x": float(self.handle.translation(p)[0]), "tilt": float(np.hypot(p[4], p[5]))}
+
     def handle_rotation(self, state: State) -> np.ndarray:
         """(3, 3) rotation of the driven handle from its designed pose."""
         start = Rotation.from_rotvec(self.phi_offset * self.handle.axis).as_matrix()

@@ -306,9 +306,16 @@ def _row(hinge: HingeModel, p: Equilibrium) -> dict:
         "moment": hinge.moment(p.state),
         "y": p.y,
         "z": p.z,
+        **_free_handle_columns(hinge, p.state),
         "negative_eigenvalues": p.negative_eigenvalues,
         **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
     }
+
+
+def _free_handle_columns(hinge: HingeModel, state) -> dict:
+    """The free handle's axial slide [mm] and tilt [deg] (no columns for the paper's planar handle)."""
+    motion = hinge.handle_free_motion(state)
+    return {"x": motion["x"], "tilt_deg": math.degrees(motion["tilt"])} if motion else {}
 
 
 def run_study(
@@ -424,7 +431,7 @@ def run_study(
         "timings": timings,
     }
     _write_table(out / "equilibria.csv", rows)
-    branch_rows = [_branch_row(b, p) for b in catalogue for p in b.points]
+    branch_rows = [_branch_row(hinge, b, p) for b in catalogue for p in b.points]
     if branch_rows:
         _write_table(out / "branches.csv", branch_rows)
     _write_states(out, hinge, path)
@@ -455,7 +462,7 @@ def _seeds(hinge: HingeModel, path: PhysicalPath, options: RunOptions) -> list[S
     return seeds
 
 
-def _branch_row(branch: Branch, p: BranchPoint) -> dict:
+def _branch_row(hinge: HingeModel, branch: Branch, p: BranchPoint) -> dict:
     return {
         "branch": branch.name,
         "fold_state": p.label,
@@ -467,6 +474,7 @@ def _branch_row(branch: Branch, p: BranchPoint) -> dict:
         "moment": p.moment,
         "y": p.y,
         "z": p.z,
+        **_free_handle_columns(hinge, p.state),
         "negative_eigenvalues": p.negative_eigenvalues,
         **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
     }
