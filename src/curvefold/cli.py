@@ -228,6 +228,10 @@ def run(
         if value is not None:
             setattr(options, name, value)
     options.quick = options.quick or quick
+    try:
+        options.check()  # before the progress display, so that a bad option is the only output
+    except (ValueError, TypeError) as err:
+        _fail(str(err))
     folder = out if out is not None else Path("results") / options.preset
     total = 2 * options.phi_max_deg
     with Progress(

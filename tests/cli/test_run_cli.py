@@ -26,7 +26,8 @@ def test_run_from_a_config_file(tmp_path):
 
 
 def test_run_rejects_bad_options(tmp_path):
-    """Unknown rest shapes, options of other presets and unknown config keys are refused with a message."""
+    """Unknown rest shapes, options of other presets, unknown config keys and bad supports are refused
+    with a message."""
     result = runner.invoke(app, ["run", "reference", "--rest", "wobbly", "--out", str(tmp_path / "a")])
     assert result.exit_code == 2 and "rest must be 'designed' or 'flat'" in result.output
     result = runner.invoke(app, ["run", "reference", "--n-arcs", "3", "--out", str(tmp_path / "b")])
@@ -35,3 +36,12 @@ def test_run_rejects_bad_options(tmp_path):
     bad.write_text("phi_maximum = 3\n")
     result = runner.invoke(app, ["run", "--config", str(bad), "--out", str(tmp_path / "c")])
     assert result.exit_code == 2 and "unknown options" in result.output
+    for args, message in (
+        (["--handle", "loose"], "handle must be 'planar' or 'free'"),
+        (["--crease-stiffness", "-1"], "crease_stiffness must be ≥ 0"),
+        (["--attachment", "clamped", "--crease-stiffness", "1"], "crease springs need pinned creases"),
+    ):
+        folder = tmp_path / args[1]
+        result = runner.invoke(app, ["run", "reference", *args, "--out", str(folder)])
+        assert result.exit_code == 2 and message in result.output, result.output
+        assert not folder.exists()  # a bad option writes nothing
