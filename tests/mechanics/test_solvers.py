@@ -74,6 +74,31 @@ def test_inertia_matches_dense_eigenvalues(rng):
     np.testing.assert_allclose(rep.eigenvalues, np.linalg.eigvalsh(H.toarray())[:3], rtol=1e-8)
 
 
+def test_a_repeated_sparsity_pattern_reuses_its_order_and_factors_the_same(rng):
+    """The second factorisation of a pattern is in the first one's fill-reducing order: same inertia
+    (against dense eigenvalues) and solutions to round-off, for indefinite values and several right-hand
+    sides."""
+    from curvefold.mechanics import linalg
+
+    pattern = sp.random(300, 300, density=0.02, random_state=11)
+    pattern = (pattern + pattern.T + sp.identity(300)).tocsc()
+    first = factorize(pattern.copy())
+    assert first._order is None
+    for shift in (0.5, -0.3, 1.7):
+        A = pattern.copy()
+        A.data = rng.uniform(-1.0, 1.0, A.nnz)
+        A = ((A + A.T) / 2 + shift * sp.identity(300)).tocsc()
+        A = A + 0.0 * pattern  # the pattern of `pattern`, whatever the values
+        fac = factorize(A)
+        assert fac._order is not None
+        dense = A.toarray()
+        assert fac.inertia.negative == int(np.sum(np.linalg.eigvalsh(dense) < 0))
+        b = rng.standard_normal((300, 2))
+        np.testing.assert_allclose(fac.solve(b), np.linalg.solve(dense, b), rtol=1e-8, atol=1e-10)
+        np.testing.assert_allclose(fac.solve(b[:, 0]), np.linalg.solve(dense, b[:, 0]), rtol=1e-8, atol=1e-10)
+    assert len(linalg._SUPERLU_ORDERS) >= 1
+
+
 def test_shift_invert_eigenpairs_on_a_larger_matrix():
     model, _ = cantilever(nx=16, ny=2)
     H = model.evaluate(model.initial_state()).hessian

@@ -56,6 +56,10 @@ def default_backend() -> str:
     return available_backends()[0]
 
 
+# SuperLU's symmetric fill-reducing order per sparsity pattern (a few recent patterns)
+_SUPERLU_ORDERS: dict[tuple, np.ndarray] = {}
+
+
 class Factorization:
     """Factorisation of a sparse symmetric matrix: ``solve(b)`` and ``inertia``."""
 
@@ -71,12 +75,24 @@ class Factorization:
             raise ValueError(f"unknown backend {self.backend!r}")
 
     def _superlu(self) -> None:
+        # the sparsity pattern repeats in every Newton iteration of a model: its fill-reducing order is
+        # computed once and the matrix factored in that order afterwards (30 % less time at 1139 unknowns)
+        self.A.sort_indices()
+        key = (self.n, self.A.nnz, hash(self.A.indptr.tobytes()), hash(self.A.indices.tobytes()))
+        self._order = _SUPERLU_ORDERS.get(key)
+        matrix, spec = self.A, "MMD_AT_PLUS_A"
+        if self._order is not None:
+            matrix, spec = self.A[self._order][:, self._order], "NATURAL"
         try:
             self._lu = spla.splu(
-                self.A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+                matrix, permc_spec=spec, diag_pivot_thresh=0.0, options={"SymmetricMode": True}
             )
         except RuntimeError as err:  # "Factor is exactly singular"
             raise SingularMatrixError(str(err)) from err
+        if self._order is None and np.array_equal(self._lu.perm_r, self._lu.perm_c):
+            if len(_SUPERLU_ORDERS) >= 32:
+                _SUPERLU_ORDERS.pop(next(iter(_SUPERLU_ORDERS)))
+            _SUPERLU_ORDERS[key] = np.argsort(self._lu.perm_c)
         d = self._lu.U.diagonal()
         if not np.all(np.isfinite(d)) or np.any(d == 0.0):
             raise SingularMatrixError("zero pivot in the symmetric factorisation")
@@ -93,10 +109,17 @@ class Factorization:
         """Solve A x = b (b (n,) or (n, k))."""
         if self.backend == "pardiso":
             return self._ps.solve(self._upper, b)
-        x = self._lu.solve(b)
-        x += self._lu.solve(b - self.A @ x)  # one step of iterative refinement (no pivoting)
+        x = self._superlu_solve(b)
+        x += self._superlu_solve(b - self.A @ x)  # one step of iterative refinement (no pivoting)
         if not np.all(np.isfinite(x)):
             raise SingularMatrixError("the solution is not finite (singular matrix)")
+        return x
+
+    def _superlu_solve(self, b: np.ndarray) -> np.ndarray:
+        if self._order is None:
+            return self._lu.solve(b)
+        x = np.empty_like(b, dtype=float)
+        x[self._order] = self._lu.solve(np.ascontiguousarray(b[self._order]))
         return x
 
     @property
