@@ -98,7 +98,7 @@ class HingeModel:
             with the free handle, an AxisRigidBody (u1, u2, u3, ψ, w1, w2).
         phi_max: rotation at λ = 1 [rad].
         bottom, top: panel vertex indices on the bottom and top creases.
-        probes: ψ, u1, u2 of the handle, read at every path point.
+        probes: every DOF of the handle (ψ, u1, u2; also u3, w1, w2 when free), read at every path point.
         phi_offset: the handle rotation [rad] of the model's starting configuration (0 when it starts as
             designed, the stretch-free folded rotation when it starts folded); φ = phi_offset + ψ.
         supports: as given to :func:`build_hinge_model`.
