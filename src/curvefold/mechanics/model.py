@@ -1,8 +1,9 @@
 """A shell with supports, loads and rigid bodies, reduced to its unknowns.
 
 Full state ``z = [x (n_points, 3).ravel(), θ (ne,)]``: mesh vertices, then ghost points (one per clamped edge,
-a point above the edge midpoint whose direction from the edge is the clamped director), then the edge director
-angles. The reduced unknowns are
+a point above the edge midpoint whose direction from the edge is the clamped director; then one per
+crease-spring edge, giving the support's director the spring pulls towards), then the edge director angles.
+The reduced unknowns are
 
     q = [free components of z − z_rest (n_free) | free DOFs of each rigid body]
 
