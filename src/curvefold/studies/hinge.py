@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -209,36 +210,45 @@ class HingeModel:
         """Mean fold [rad] at each crease with the handle turned by `rotation` (3, 3): per face along the
         crease, the rotation about its crease edge (oriented as the face) from the handle surface's normal
         to the face's (the sign convention of :mod:`curvefold.mechanics.crease_spring`), or its size."""
-        folds = _crease_folds(self.design, self.model.shell.faces, positions, rotation, self.bottom, self.top)
+        folds = self._crease_faces.folds(positions, rotation)
         return {k: float(np.mean(v if signed else np.abs(v))) for k, v in folds.items()}
 
+    @cached_property
+    def _crease_faces(self) -> _CreaseFaces:
+        return _CreaseFaces(self.design, self.model.shell.faces, self.bottom, self.top)
 
-def _crease_folds(design: Design, faces, positions, rotation, bottom, top) -> dict[str, np.ndarray]:
-    """Signed fold [rad] of each panel face along each crease (see HingeModel._folds)."""
-    out = {}
-    flat = design.panel_mesh.vertices
-    for name, vertices, handle_rotation in (
-        (design.lower.name, bottom, np.eye(3)),
-        (design.upper.name, top, rotation),
-    ):
-        on = np.zeros(len(positions), dtype=bool)
-        on[vertices] = True
-        edge_faces = np.flatnonzero(on[faces].sum(axis=1) >= 2)
-        corners = faces[edge_faces]
-        p = positions[corners]
-        n_panel = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-        n_panel /= np.linalg.norm(n_panel, axis=1, keepdims=True)
-        centre = flat[corners].mean(axis=1)
-        n_handle = design.surface.normal(centre) @ handle_rotation.T
-        # the crease edge of each face, in the face's cyclic order
-        first = np.argmax(on[corners] & on[np.roll(corners, -1, axis=1)], axis=1)
-        rows = np.arange(len(corners))
-        edge = p[rows, (first + 1) % 3] - p[rows, first]
-        edge /= np.linalg.norm(edge, axis=1, keepdims=True)
-        sine = np.sum(np.cross(n_handle, n_panel) * edge, axis=1)
-        cos = np.sum(n_panel * n_handle, axis=1)
-        out[name] = np.sign(sine) * np.arccos(np.clip(cos, -1.0, 1.0))
-    return out
+
+class _CreaseFaces:
+    """The panel faces along each crease, their crease edge and the handle surface's normal there: what a
+    fold measurement needs that does not change with the state (the surface normals cost 50 ms at 2 mm)."""
+
+    def __init__(self, design: Design, faces: np.ndarray, bottom: np.ndarray, top: np.ndarray) -> None:
+        flat = design.panel_mesh.vertices
+        self.creases = {}
+        for name, vertices, driven in ((design.lower.name, bottom, False), (design.upper.name, top, True)):
+            on = np.zeros(len(flat), dtype=bool)
+            on[vertices] = True
+            corners = faces[np.flatnonzero(on[faces].sum(axis=1) >= 2)]
+            # the crease edge of each face, in the face's cyclic order
+            first = np.argmax(on[corners] & on[np.roll(corners, -1, axis=1)], axis=1)
+            normal = design.surface.normal(flat[corners].mean(axis=1))
+            self.creases[name] = (corners, first, normal, driven)
+
+    def folds(self, positions: np.ndarray, rotation: np.ndarray) -> dict[str, np.ndarray]:
+        """Signed fold [rad] of each face along each crease, the driven handle turned by `rotation`."""
+        out = {}
+        for name, (corners, first, normal, driven) in self.creases.items():
+            p = positions[corners]
+            n_panel = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+            n_panel /= np.linalg.norm(n_panel, axis=1, keepdims=True)
+            n_handle = normal @ rotation.T if driven else normal
+            rows = np.arange(len(corners))
+            edge = p[rows, (first + 1) % 3] - p[rows, first]
+            edge /= np.linalg.norm(edge, axis=1, keepdims=True)
+            sine = np.sum(np.cross(n_handle, n_panel) * edge, axis=1)
+            cos = np.sum(n_panel * n_handle, axis=1)
+            out[name] = np.sign(sine) * np.arccos(np.clip(cos, -1.0, 1.0))
+        return out
 
 
 def build_hinge_model(
@@ -283,10 +293,8 @@ def build_hinge_model(
     if supports.springs:
         folded = design.states[1]
         rotation = Rotation.from_rotvec(folded.handle_rotation * handle.axis).as_matrix()
-        signs = {
-            k: np.mean(v)
-            for k, v in _crease_folds(design, shell.faces, folded.panel_points, rotation, bottom, top).items()
-        }
+        crease_faces = _CreaseFaces(design, shell.faces, bottom, top)
+        signs = {k: np.mean(v) for k, v in crease_faces.folds(folded.panel_points, rotation).items()}
         rest = math.radians(supports.crease_rest_deg)
         for name, vertices_on in ((design.lower.name, bottom), (design.upper.name, top)):
             model.add_crease_spring(
