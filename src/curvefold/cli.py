@@ -148,7 +148,7 @@ def run(
     ] = None,
     quick: Annotated[
         bool,
-        typer.Option(help="Coarse mesh (3 mm, default 2 mm), 4° steps, no branch catalogue: about a minute."),
+        typer.Option(help="Coarse mesh (3 mm; default 2.25 mm), 4° steps, no branch catalogue: about 1 min."),
     ] = False,
     phi_max: Annotated[
         float | None, typer.Option(help="Largest handle rotation [deg] (default 110).")

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run import RUN_MESH_MM, RunOptions, run_study
 
 
 def _options() -> RunOptions:
@@ -58,7 +58,7 @@ def test_quick_skips_the_catalogue_unless_asked():
     assert RunOptions(quick=True).resolved().branches is False
     assert RunOptions(quick=True, branches=True).resolved().branches is True
     assert RunOptions().resolved().branches is True
-    assert RunOptions().resolved().design["mesh_size"] == 2.0
+    assert RunOptions().resolved().design["mesh_size"] == RUN_MESH_MM == 2.25
 
 
 def test_config_reproduces_the_run(full_run, tmp_path):

@@ -51,9 +51,10 @@ from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 __all__ = ["RunOptions", "run_study"]
 
 
-# the run's default mesh: its headline numbers are within 1 % of a mesh twice as fine (docs/study.md)
-# and the whole study (path and branch catalogue) fits in 5 minutes on 2 cores
-RUN_MESH_MM = 2.0
+# the run's default mesh: its φ* are within 0.2° and its barriers within 3.1 % of a 1 mm mesh
+# (docs/study.md), and the whole study (path and branch catalogue) fits in 5 minutes on 2 cores even
+# when the machine is slow (205 s, when a 2 mm run took 300 s)
+RUN_MESH_MM = 2.25
 QUICK_MESH_MM = 3.0
 
 
@@ -82,7 +83,7 @@ class RunOptions:
             force}`` (force [N], 3 components): applied when the path reaches phi_deg in that direction,
             then removed (:func:`curvefold.studies.physical_path.perturb`).
         quick: a coarse mesh (3 mm), 4° steps and no branch catalogue unless asked, for a look at the
-            physical path in about a minute (default mesh: 2 mm).
+            physical path in about a minute (default mesh: 2.25 mm).
     """
 
     preset: str = "reference"
@@ -104,7 +105,7 @@ class RunOptions:
     quick: bool = False
 
     def resolved(self) -> RunOptions:
-        """The options actually used: the run's mesh (2 mm; --quick: 3 mm, with 4° steps and snaps
+        """The options actually used: the run's mesh (2.25 mm; --quick: 3 mm, with 4° steps and snaps
         released 0.1° past their critical point) unless given explicitly."""
         branches = (not self.quick) if self.branches is None else self.branches
         if not self.quick:
