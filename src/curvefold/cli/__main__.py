@@ -1,0 +1,3 @@
+from curvefold.cli import app
+
+app()

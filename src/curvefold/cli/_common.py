@@ -1,0 +1,108 @@
+"""What the commands share: the app, the consoles, the design options, errors and progress."""
+
+from __future__ import annotations
+
+import inspect
+import math
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+app = typer.Typer(
+    help="Design, simulate and fabricate multistable curved-crease origami shells.",
+    no_args_is_help=True,
+    add_completion=False,
+    rich_markup_mode="rich",
+)
+console = Console()
+err_console = Console(stderr=True)
+
+PRESET_NAMES = ("reference", "long-hinge", "cone-hinge")
+
+# design options, shared by `design` and `run`
+PresetArg = Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")]
+RunPresetArg = Annotated[
+    str | None,
+    typer.Argument(
+        help=f"Preset design: {', '.join(PRESET_NAMES)} (default: the config's, else reference).",
+        show_default=False,
+    ),
+]
+ROpt = Annotated[float | None, typer.Option("--R", help="Radius of the directrix arcs R \\[mm].")]
+ThetaOpt = Annotated[float | None, typer.Option("--theta", help="Crease plane inclination θ \\[deg].")]
+S0Opt = Annotated[float | None, typer.Option("--s0", help="Half arc length s0 \\[mm].")]
+GOpt = Annotated[float | None, typer.Option("--g", help="Half gap between the creases at the apex \\[mm].")]
+TOpt = Annotated[float | None, typer.Option("--t", help="Sheet thickness t \\[mm].")]
+WidthOpt = Annotated[float | None, typer.Option(help="Handle tab width beyond each crease \\[mm].")]
+EOpt = Annotated[float | None, typer.Option("--E", help="Young's modulus \\[MPa] (polypropylene 1500).")]
+NuOpt = Annotated[float | None, typer.Option("--nu", help="Poisson's ratio (polypropylene 0.4).")]
+MeshOpt = Annotated[float | None, typer.Option(help="Target mesh edge length \\[mm].")]
+ArcsOpt = Annotated[int | None, typer.Option(help="long-hinge: number of joined arcs.")]
+ApexOpt = Annotated[float | None, typer.Option(help="cone-hinge: apex depth below the arc \\[mm].")]
+
+
+def _fail(message: str) -> None:
+    err_console.print(f"[bold red]error:[/] {message}")
+    raise typer.Exit(code=2)
+
+
+@app.callback()
+def main() -> None:
+    """curvefold: lengths in mm, angles in degrees, moduli in MPa."""
+
+
+DESIGN_OPTIONS = (
+    "R",
+    "theta",
+    "s0",
+    "g",
+    "t",
+    "handle_width",
+    "E",
+    "nu",
+    "mesh_size",
+    "n_arcs",
+    "apex_depth",
+)
+
+
+def _design_parameters(preset: str, arguments: dict) -> dict:
+    """The design options among a command's `arguments` that were given, checked against the preset."""
+    from curvefold.designs.presets import PRESETS
+
+    if preset not in PRESETS:
+        _fail(f"unknown preset '{preset}'; choose one of: {', '.join(PRESETS)}")
+    accepted = inspect.signature(PRESETS[preset]).parameters
+    given = {name: arguments[name] for name in DESIGN_OPTIONS if arguments[name] is not None}
+    for name, value in given.items():
+        if name not in accepted:
+            _fail(f"option --{name.replace('_', '-')} does not apply to preset '{preset}'")
+        _check_finite(name, value)
+    return given
+
+
+def _check_finite(name: str, value: float | None) -> None:
+    """Refuse inf and nan (which typer accepts as floats) for the option `name`, naming it."""
+    if isinstance(value, float) and not math.isfinite(value):
+        _fail(f"--{name.replace('_', '-')} = {value} is out of range: {name} must be a finite number")
+
+
+def _progress():
+    """The progress display of long commands: a bar, a line of information, the time elapsed."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    return Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.fields[info]}"),
+        TimeElapsedColumn(),
+        console=console,
+    )
+
+
+def _run_fail(message: str) -> None:
+    """`run`'s errors: the message as written (its units in brackets, e.g. [deg], are not markup)."""
+    from rich.markup import escape
+
+    _fail(escape(message))

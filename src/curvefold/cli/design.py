@@ -1,0 +1,113 @@
+"""`curvefold design`: a preset's pattern, handles, meshes and verdicts."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from curvefold.cli._common import (
+    ApexOpt,
+    ArcsOpt,
+    EOpt,
+    GOpt,
+    MeshOpt,
+    NuOpt,
+    PresetArg,
+    ROpt,
+    S0Opt,
+    ThetaOpt,
+    TOpt,
+    WidthOpt,
+    _check_finite,
+    _design_parameters,
+    _fail,
+    app,
+    console,
+    err_console,
+)
+
+
+@app.command()
+def design(
+    preset: PresetArg = "reference",
+    R: ROpt = None,
+    theta: ThetaOpt = None,
+    s0: S0Opt = None,
+    g: GOpt = None,
+    t: TOpt = None,
+    handle_width: WidthOpt = None,
+    E: EOpt = None,
+    nu: NuOpt = None,
+    mesh_size: MeshOpt = None,
+    n_arcs: ArcsOpt = None,
+    apex_depth: ApexOpt = None,
+    clearance: Annotated[float, typer.Option(help="Slot clearance over the sheet thickness \\[mm].")] = 0.2,
+    handle_thickness: Annotated[float, typer.Option(help="Printed handle thickness \\[mm].")] = 4.0,
+    slot_depth: Annotated[
+        float | None, typer.Option(help="Slot depth into the handle \\[mm] (default 0.8 × handle width).")
+    ] = None,
+    out: Annotated[Path | None, typer.Option(help="Output folder (default: design-<preset>).")] = None,
+) -> None:
+    """Predict a design's stretch-free states and write its fabrication files.
+
+    Writes pattern.svg/.dxf (laser-cut crease pattern, true scale), the handle STLs (printable, slotted),
+    state meshes (OBJ, VTU), design.png and design.json into the output folder.
+    """
+    import warnings
+
+    from rich.markup import escape
+
+    from curvefold.designs.export import FabricationOptions, write_design
+    from curvefold.designs.presets import PRESETS, DesignParameterError
+    from curvefold.geometry.creases import InvalidCreaseError
+    from curvefold.geometry.isometry import InfeasibleStateError
+    from curvefold.geometry.meshing import MeshSizeWarning
+
+    kwargs = _design_parameters(preset, locals())
+    for name, value in (
+        ("clearance", clearance),
+        ("handle_thickness", handle_thickness),
+        ("slot_depth", slot_depth),
+    ):
+        _check_finite(name, value)
+    builder = PRESETS[preset]
+    folder = out if out is not None else Path(f"design-{preset}")
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", MeshSizeWarning)
+            d = builder(**kwargs)  # refuses a mesh too large before meshing, warns about a slow one
+        for w in caught:
+            if issubclass(w.category, MeshSizeWarning):
+                err_console.print(f"[bold yellow]warning:[/] {escape(str(w.message))}")
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        with console.status(f"building {preset} ..."):
+            record = write_design(d, folder, FabricationOptions(clearance, handle_thickness, slot_depth))
+    except (DesignParameterError, InvalidCreaseError, InfeasibleStateError, ValueError) as err:
+        _fail(escape(str(err)))
+
+    table = Table(title=f"curvefold design [bold]{preset}[/]", show_header=True)
+    table.add_column("parameter")
+    table.add_column("value", justify="right")
+    for name, entry in record["parameters"].items():
+        if name != "preset":
+            table.add_row(name, f"{entry['value']:g} {entry['unit']}".strip(" -"))
+    console.print(table)
+    for state in record["states"]:
+        console.print(
+            f"state [bold]{state['name']}[/]: driven-handle rotation φ = "
+            f"[bold cyan]{state['handle_rotation_deg']:.3f}°[/] ({state['route']})"
+        )
+    if "theta" in record["parameters"]:
+        theta_deg = record["parameters"]["theta"]["value"]
+        console.print(f"  closed form 2·(180° − 2θ) = {math.fmod(2 * (180 - 2 * theta_deg), 360):.3f}°")
+    for v in record["verdicts"]:
+        mark = "[green]ok[/]" if v["ok"] else "[bold red]FAIL[/]"
+        console.print(f"{mark}  {escape(v['check'])}: {escape(v['detail'])}")
+    console.print(f"wrote {len(record['files'])} files to [bold]{folder}[/]: {', '.join(record['files'])}")
+    if not all(v["ok"] for v in record["verdicts"]):
+        raise typer.Exit(code=1)

@@ -1,0 +1,197 @@
+"""`curvefold run`: the hinge study of one design."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from curvefold.cli._common import (
+    ApexOpt,
+    ArcsOpt,
+    EOpt,
+    GOpt,
+    MeshOpt,
+    NuOpt,
+    ROpt,
+    RunPresetArg,
+    S0Opt,
+    ThetaOpt,
+    TOpt,
+    WidthOpt,
+    _design_parameters,
+    _progress,
+    _run_fail,
+    app,
+    console,
+)
+
+
+@app.command()
+def run(
+    preset: RunPresetArg = None,
+    config: Annotated[
+        Path | None,
+        typer.Option(
+            help="Run configuration (TOML) holding every option; options given on the command line (the "
+            "preset included) replace its values."
+        ),
+    ] = None,
+    quick: Annotated[
+        bool | None,
+        typer.Option(
+            "--quick/--no-quick",
+            help="Coarse mesh (3 mm; default 2.25 mm), 4° steps, no branch catalogue: about 1 min.",
+            show_default="no-quick",
+        ),
+    ] = None,
+    phi_max: Annotated[
+        float | None, typer.Option(help="Largest handle rotation [deg] (default 110).")
+    ] = None,
+    rest: Annotated[str | None, typer.Option(help="Rest shape: designed or flat.")] = None,
+    attachment: Annotated[str | None, typer.Option(help="Crease attachment: pinned or clamped.")] = None,
+    handle: Annotated[
+        str | None,
+        typer.Option(help="Driven handle: planar (y, z free, the paper's rig) or free (all but φ free)."),
+    ] = None,
+    crease_stiffness: Annotated[
+        float | None,
+        typer.Option(help="Crease spring along both creases [N·mm/rad per mm], for pre-creased sheets."),
+    ] = None,
+    crease_rest: Annotated[
+        float | None,
+        typer.Option(help="Rest fold angle of the crease springs [deg], in the stretch-free fold direction."),
+    ] = None,
+    branches: Annotated[
+        bool | None,
+        typer.Option(
+            "--branches/--no-branches",
+            help="Trace the branch catalogue (every branch both ways, switching at bifurcations).",
+            show_default="branches, no-branches with --quick",
+        ),
+    ] = None,
+    deflation: Annotated[
+        bool | None,
+        typer.Option(
+            "--deflation/--no-deflation",
+            help="Search other equilibria at each stable state's angle by deflation (slow).",
+            show_default="no-deflation",
+        ),
+    ] = None,
+    R: ROpt = None,
+    theta: ThetaOpt = None,
+    s0: S0Opt = None,
+    g: GOpt = None,
+    t: TOpt = None,
+    handle_width: WidthOpt = None,
+    E: EOpt = None,
+    nu: NuOpt = None,
+    mesh_size: MeshOpt = None,
+    n_arcs: ArcsOpt = None,
+    apex_depth: ApexOpt = None,
+    out: Annotated[Path | None, typer.Option(help="Results folder (default: results/<preset>).")] = None,
+) -> None:
+    """Simulate the transition: drive the top handle from 0 to φ_max and back, recording every branch.
+
+    Writes summary.json (stable states, barriers, peak moment, snaps), equilibria.csv, a VTU series of the
+    panel with per-face energy densities (states.pvd), figures, config.toml, checkpoint.jsonl and
+    manifest.json (the files the run wrote). An interrupted run resumes when the same command is run
+    again; a run with other options into a folder with a checkpoint is refused and leaves it as it is.
+    """
+    from curvefold.mechanics import NewtonDidNotConverge
+    from curvefold.mechanics.minimize import MinimizationDidNotConverge
+    from curvefold.studies.physical_path import PathFollowingFailed
+    from curvefold.studies.run import RunOptions, check_results_folder, run_study
+
+    try:
+        options = RunOptions.from_toml(config) if config is not None else RunOptions()
+    except (ValueError, TypeError) as err:
+        _run_fail(str(err))
+    if preset is not None:  # on the command line: replaces the config's preset
+        options.preset = preset
+    options.design.update(_design_parameters(options.preset, locals()))
+    given = (
+        ("phi_max_deg", phi_max),
+        ("rest", rest),
+        ("attachment", attachment),
+        ("handle", handle),
+        ("crease_stiffness", crease_stiffness),
+        ("crease_rest_deg", crease_rest),
+        ("branches", branches),
+        ("deflation", deflation),
+        ("quick", quick),
+    )
+    for name, value in given:
+        if value is not None:
+            setattr(options, name, value)
+    try:
+        options.check()  # before the progress display, so that a bad option is the only output
+    except (ValueError, TypeError) as err:
+        _run_fail(str(err))
+    folder = out if out is not None else Path("results") / options.preset
+    try:  # a folder the run would refuse: the message is the only output, the folder is left as it is
+        check_results_folder(options, folder)
+    except ValueError as err:
+        _run_fail(str(err))
+    total = 2 * options.phi_max_deg
+    with _progress() as progress:
+        task = progress.add_task(f"run {options.preset}", total=total, info="")
+        travelled = {"deg": 0.0, "last": 0.0}
+
+        def on_point(p) -> None:
+            phi = math.degrees(p.phi)
+            travelled["deg"] += abs(phi - travelled["last"])
+            travelled["last"] = phi
+            progress.update(
+                task,
+                completed=min(travelled["deg"], total),
+                info=f"φ = {phi:6.2f}°  branch {p.branch:>2}  E = {p.energy:8.3f} N·mm",
+            )
+
+        def on_branch(b) -> None:
+            progress.update(task, info=f"branch catalogue: {b.name} ({len(b.points)} points)")
+
+        def on_note(text: str) -> None:
+            progress.console.print(text, style="dim", markup=False, highlight=False)
+
+        try:
+            summary = run_study(options, folder, on_point, on_branch, on_note)
+        except (ValueError, TypeError) as err:
+            _run_fail(str(err))
+        except OSError as err:  # the folder became unwritable, or the disk is full, during the run
+            _run_fail(
+                f"cannot write the results into {folder}: {err}; finished equilibria are kept in "
+                f"{folder}/checkpoint.jsonl as far as it could be written, and a rerun resumes from them"
+            )
+        except (NewtonDidNotConverge, MinimizationDidNotConverge, PathFollowingFailed) as err:
+            _run_fail(
+                f"the solver did not converge; finished equilibria are kept in {folder}/checkpoint.jsonl "
+                f"and a rerun resumes from them.\n{err}"
+            )
+    table = Table(title=f"curvefold run [bold]{options.preset}[/]: stable states (handle free)")
+    springs = options.crease_stiffness > 0
+    energies = ("stretching", "bending", "crease") if springs else ("stretching", "bending")
+    for col in ("branch", "φ* [deg]", "energy [N·mm]", "U_S", "U_B", "U_C")[: 3 + len(energies)]:
+        table.add_column(col, justify="right")
+    table.add_column("found on")
+    folded = summary["folded_state"]
+    rows = [(s["branch"], s, ", ".join(s["found_on"])) for s in summary["distinct_stable_states"]]
+    if folded["phi_rest_deg"] is not None:
+        rows.append(("2", {**folded, "phi_deg": folded["phi_rest_deg"]}, "the stretch-free state, relaxed"))
+    for name, s, found in rows:
+        values = (f"{s[k]:.3f}" for k in energies)
+        table.add_row(name, f"{s['phi_deg']:.2f}", f"{s['energy']:.3f}", *values, found)
+    console.print(table)
+    for j in summary["jumps"]:
+        console.print(
+            f"snap ({j['direction']}, {j['kind']}): branch {j['from_branch']} → {j['to_branch']} at "
+            f"φ = {j['phi_from_deg']:.2f}°, energy released {j['energy_released']:.3f} N·mm"
+        )
+    console.print(
+        f"peak moment {summary['peak_moment']:.2f} N·mm/rad; initial stiffness "
+        f"{summary['initial_stiffness']:.1f} N·mm/rad²; {summary['equilibria']} equilibria in "
+        f"{summary['wall_time_s']:.0f} s; results in [bold]{folder}[/]"
+    )
