@@ -194,6 +194,25 @@ def test_an_empty_or_corrupt_checkpoint_is_reported_as_such(small_run, tmp_path,
     assert _snapshot(out) == before
 
 
+def test_a_checkpoint_of_another_mesh_is_refused_not_resumed(small_run, tmp_path):
+    """Same options, other model (the meshing changed between versions): the states of the checkpoint do
+    not fit the model. Refused with both sizes named, the folder left as it was (it was a broadcasting
+    traceback)."""
+    out = _copy(small_run, tmp_path)
+    lines = (out / CHECKPOINT_NAME).read_bytes().split(b"\n")
+    record = json.loads(lines[1])
+    assert record["kind"] == "point"
+    point = equilibrium_from_record(record["value"])
+    point.state = State(np.asarray(point.state.q)[:-3], point.state.lam, point.state.refs)
+    lines[1] = json.dumps({"kind": "point", "value": equilibrium_to_record(point)}).encode()
+    (out / CHECKPOINT_NAME).write_bytes(b"\n".join(lines))
+    before = _snapshot(out)
+    n_q = build_hinge_model(reference(mesh_size=6.0), 4.0).model.reduction.n_q
+    with pytest.raises(ValueError, match=rf"model with {n_q - 3} unknowns .* model with {n_q} unknowns"):
+        run_study(_options(), out)
+    assert _snapshot(out) == before
+
+
 # ---------------------------------------------------------------------------------- results folder
 def test_a_refused_run_leaves_the_folder_byte_identical(small_run, tmp_path):
     """Other options than the folder's checkpoint: refused, and config.toml is not overwritten."""

@@ -54,7 +54,7 @@ from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
 from curvefold.studies.landscape import Branch, BranchPoint, Seed, deflated_equilibria, explore_branches
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
-from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
+from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint, Recovered
 from curvefold.studies.results_folder import ResultsFolder
 
 __all__ = ["RunOptions", "check_results_folder", "run_study"]
@@ -471,6 +471,21 @@ def check_results_folder(options: RunOptions, out: Path) -> None:
     ResultsFolder(out).inspect(Checkpoint(out / CHECKPOINT_NAME, options.resolved().key()))
 
 
+def _check_resumable(loaded: Recovered, hinge: HingeModel, checkpoint: Checkpoint) -> None:
+    """ValueError, before the folder is touched, when the checkpoint's states are not states of this
+    run's model: the same options give another mesh when the meshing changed between curvefold versions."""
+    states = [p.state for p in loaded.path.points] + [q.state for b in loaded.branches for q in b.points]
+    n_q = hinge.model.reduction.n_q
+    sizes = {int(np.asarray(s.q).size) for s in states} - {n_q}
+    if sizes:
+        written = checkpoint.header().get("curvefold_version", "an unknown version")
+        raise ValueError(
+            f"{checkpoint.path} holds states of a model with {min(sizes)} unknowns (written by curvefold "
+            f"{written}), but these options now give a model with {n_q} unknowns (curvefold {__version__}): "
+            "it cannot be resumed; delete it to start afresh, or use another --out"
+        )
+
+
 def run_study(
     options: RunOptions,
     out: Path,
@@ -503,7 +518,13 @@ def run_study(
     started = time.perf_counter()
     design = PRESETS[used.preset](**used.design)
     hinge = build_hinge_model(design, used.phi_max_deg, used.supports())
-    header = {"curvefold_version": __version__, "options": _validated(used)}
+    if loaded is not None:
+        _check_resumable(loaded, hinge, checkpoint)
+    header = {
+        "curvefold_version": __version__,
+        "options": _validated(used),
+        "unknowns": hinge.model.reduction.n_q,
+    }
     folder.prepare(plan, checkpoint, options.to_toml(), header)
     notes = plan.notes()
     if loaded is not None:
