@@ -23,6 +23,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from curvefold.designs.design import Design
+from curvefold.geometry.rigid import apply, fit_rigid_motion
 from curvefold.mechanics import (
     AxisRigidBody,
     Material,
@@ -175,6 +176,22 @@ class HingeModel:
         offset = self.handle.translation(self.model.body_dofs(state, self.handle))
         return float(offset[1]), float(offset[2])
 
+    def tracked_point(self, state: State) -> tuple[float, float]:
+        """The paper's tracked point of the top handle (Fig. 3A): the centre (half its length) of the top
+        crease, carried by the handle, as (y, z) [mm] from the centre of the bottom crease. In the designed
+        state it sits at distance 2g from the origin for the reference; when the panel turns about the
+        bottom crease alone it stays on that circle."""
+        self.check_state(state)
+        top_now = self.model.positions(state)[self.top]
+        motion, _ = fit_rigid_motion(self._designed_vertices[self.top], top_now)
+        tracked = apply(motion, _crease_centre(self.design.upper)[None])[0]
+        offset = tracked - _crease_centre(self.design.lower)
+        return float(offset[1]), float(offset[2])
+
+    @cached_property
+    def _designed_vertices(self) -> np.ndarray:
+        return self.design.surface.to_3d(self.design.panel_mesh.vertices)
+
     def handle_free_motion(self, state: State) -> dict[str, float]:
         """What the free handle does beyond the paper's rig: the axial slide x [mm] of its axis point and
         the tilt of its axis [rad]; empty for the planar handle."""
@@ -252,6 +269,13 @@ class HingeModel:
     @cached_property
     def _crease_faces(self) -> _CreaseFaces:
         return _CreaseFaces(self.design, self.model.shell.faces, self.bottom, self.top)
+
+
+def _crease_centre(crease) -> np.ndarray:
+    """The point (3,) [mm] half way along a crease (by arc length) on the designed surface."""
+    steps = np.linalg.norm(np.diff(crease.xyz, axis=0), axis=1)
+    along = np.concatenate([[0.0], np.cumsum(steps)])
+    return np.array([np.interp(along[-1] / 2, along, crease.xyz[:, k]) for k in range(3)])
 
 
 class _CreaseFaces:

@@ -56,6 +56,7 @@ from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, phy
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint, Recovered
 from curvefold.studies.results_folder import ResultsFolder
+from curvefold.studies.run_figures import nearest_row, write_figures
 
 __all__ = ["RunOptions", "check_results_folder", "run_study"]
 
@@ -362,14 +363,6 @@ def _check_relations(o: _RunSchema) -> None:
 PSEUDOCREASE_BRANCHES = {"1": "upper", "1'": "lower"}
 
 
-def _nearest_row(rows: list[dict], state: dict) -> int:
-    """Index of the path point on the state's branch nearest to it in φ."""
-    return min(
-        range(len(rows)),
-        key=lambda k: (rows[k]["branch"] != state["branch"], abs(rows[k]["phi_deg"] - state["phi_deg"])),
-    )
-
-
 def _stable_states(rows: list[dict]) -> list[dict]:
     """Zero crossings of M with dM/dφ > 0 along each run of one branch and direction (module docstring)."""
     states = []
@@ -381,7 +374,8 @@ def _stable_states(rows: list[dict]) -> list[dict]:
             w = -a["moment"] / (b["moment"] - a["moment"])
             state = {
                 k: a[k] + w * (b[k] - a[k])
-                for k in ("phi_deg", "energy", "stretching", "bending", "crease", "y", "z")
+                for k in ("phi_deg", "energy", "stretching", "bending", "crease")
+                + ("y", "z", "track_y", "track_z")
             }
             state.update(branch=a["branch"], direction=a["direction"])
             states.append(state)
@@ -450,10 +444,17 @@ def _row(hinge: HingeModel, p: Equilibrium) -> dict:
         "moment": hinge.moment(p.state),
         "y": p.y,
         "z": p.z,
+        **_tracked_columns(hinge, p.state),
         **_free_handle_columns(hinge, p.state),
         "negative_eigenvalues": p.negative_eigenvalues,
         **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
     }
+
+
+def _tracked_columns(hinge: HingeModel, state) -> dict:
+    """The paper's tracked point (Fig. 3A): the top crease's centre, from the bottom crease's [mm]."""
+    y, z = hinge.tracked_point(state)
+    return {"track_y": y, "track_z": z}
 
 
 def _free_handle_columns(hinge: HingeModel, state) -> dict:
@@ -585,14 +586,14 @@ def run_study(
     stable = _stable_states(rows)
     for s in stable:
         if s["branch"] in PSEUDOCREASE_BRANCHES:
-            i = _nearest_row(rows, s)
+            i = nearest_row(rows, s)
             s["pseudocrease"] = pseudocrease_band(
                 hinge, path.points[i].state, PSEUDOCREASE_BRANCHES[s["branch"]]
             )
     deflation = []
     if used.deflation:
         for state in stable:
-            i = _nearest_row(rows, state)
+            i = nearest_row(rows, state)
             found = deflated_equilibria(
                 hinge, [path.points[i].state], catalogue, fold_fraction=used.fold_fraction
             )
@@ -641,7 +642,7 @@ def run_study(
     if branch_rows:
         _write_table(partial / "branches.csv", branch_rows)
     _write_states(partial, hinge, path)
-    _write_figures(partial, hinge, path, rows, summary, branch_rows)
+    write_figures(partial, hinge, path, rows, summary, branch_rows)
     (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     folder.publish(plan)
     return summary
@@ -681,6 +682,7 @@ def _branch_row(hinge: HingeModel, branch: Branch, p: BranchPoint) -> dict:
         "moment": p.moment,
         "y": p.y,
         "z": p.z,
+        **_tracked_columns(hinge, p.state),
         **_free_handle_columns(hinge, p.state),
         "negative_eigenvalues": p.negative_eigenvalues,
         **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
@@ -770,38 +772,3 @@ def _write_states(out: Path, hinge: HingeModel, path: PhysicalPath) -> None:
         + "\n".join(entries)
         + "\n  </Collection>\n</VTKFile>\n"
     )
-
-
-def _write_figures(
-    out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict, branch_rows: list[dict]
-) -> None:
-    from curvefold.viz import study_figures as fig
-    from curvefold.viz.states import plot_states
-
-    title = f"curvefold {hinge.design.name}"
-    jumps, stable = summary["jumps"], summary["stable_states"]
-    fig.plot_energy_vs_rotation(out / "energy_vs_rotation.png", rows, jumps, stable, title)
-    if branch_rows:
-        fig.plot_branch_catalogue(out / "branch_catalogue.png", branch_rows, rows, jumps, title)
-    fig.plot_handle_trace(out / "handle_trace.png", rows, title)
-    fig.plot_branches_3d(out / "branches_3d.png", rows, stable, title)
-    fig.plot_energy_split(out / "energy_split.png", rows, jumps, title)
-    fig.plot_moment(out / "moment.png", rows, title)
-    pictures = []
-    for s in summary["distinct_stable_states"]:
-        i = _nearest_row(rows, s)
-        fe = hinge.model.face_energies(path.points[i].state)
-        pictures.append(
-            {
-                "name": f"branch {s['branch']}: φ* = {s['phi_deg']:.1f}°",
-                "panel": (hinge.model.positions(path.points[i].state), hinge.model.shell.faces),
-                "face_values": fe.stretching_density + fe.bending_density,
-            }
-        )
-    if pictures:
-        plot_states(
-            out / "stable_states.png",
-            pictures,
-            f"{title}: stable states",
-            value_label="energy density [N·mm/mm²]",
-        )
