@@ -35,7 +35,14 @@ from curvefold.mechanics import (
     factorize,
 )
 
-__all__ = ["HingeModel", "Supports", "build_hinge_model"]
+__all__ = [
+    "HingeModel",
+    "Supports",
+    "add_crease_springs",
+    "build_hinge_model",
+    "crease_vertices",
+    "panel_shell",
+]
 
 RestShape = Literal["designed", "flat"]
 Attachment = Literal["pinned", "clamped"]
@@ -220,19 +227,37 @@ class HingeModel:
                 f"has {other.model.shell.n_vertices} vertices, this one {self.model.shell.n_vertices}"
             )
         other.check_state(state)
+        tilts = None
+        if isinstance(self.handle, AxisRigidBody) and isinstance(other.handle, AxisRigidBody):
+            tilts = other.model.body_dofs(state, other.handle)[4:6]
+        return self.state_from(
+            other.model.positions(state), other.model.edge_angles(state), other.phi(state), tilts
+        )
+
+    def state_from(
+        self,
+        positions: np.ndarray,
+        edge_angles: np.ndarray,
+        phi: float,
+        tilts: np.ndarray | None = None,
+    ) -> State:
+        """The state of this model with the panel's vertices at `positions` (n, 3) [mm], the edge director
+        angles `edge_angles` (n_edges,) [rad] and the handle at rotation `phi` [rad] (its translation
+        carries the top crease's vertices onto `positions`; the free handle's tilts (w1, w2) [rad] from
+        `tilts`, else 0). The bottom crease's vertices must be at their designed positions: this model
+        holds them there."""
         model = self.model
         red = model.reduction
         n = model.shell.n_vertices
-        psi = other.phi(state) - self.phi_offset
+        psi = phi - self.phi_offset
         guess = State(np.zeros(red.n_q), psi / self.phi_max, tuple(b.initial_ref() for b in model.bodies))
-        # the handle: the translation that carries its crease vertices onto other's (tilts start at 0)
+        # the handle: the translation that carries its crease vertices onto the target's
         b = model.bodies.index(self.handle)
         cols = red.body_cols[b]
         guess.q[cols[cols >= 0]] = 0.0
-        if isinstance(self.handle, AxisRigidBody) and isinstance(other.handle, AxisRigidBody):
-            tilts = [self.handle.dof_names.index(k) for k in ("w1", "w2")]
-            guess.q[cols[tilts]] = other.model.body_dofs(state, other.handle)[tilts]
-        target = other.model.positions(state)
+        if tilts is not None:
+            guess.q[cols[[self.handle.dof_names.index(k) for k in ("w1", "w2")]]] = tilts
+        target = np.asarray(positions, dtype=float)
         moved = np.mean(model.positions(guess)[self.top] - target[self.top], axis=0)
         directions = {"u1": self.handle.e1, "u2": self.handle.e2, "u3": self.handle.axis}
         for name, direction in directions.items():
@@ -241,7 +266,7 @@ class HingeModel:
         z = red.full(guess)
         z_target = z.copy()
         z_target[: 3 * n] = target.ravel()
-        z_target[-model.shell.n_edges :] = other.model.edge_angles(state)
+        z_target[-model.shell.n_edges :] = edge_angles
         nf = len(red.free_idx)
         guess.q[:nf] += (z_target - z)[red.free_idx]
         return guess
@@ -339,18 +364,8 @@ def build_hinge_model(
     ):
         raise ValueError(f"phi_max_deg must be a positive finite number [deg], got {phi_max_deg!r}")
     supports.check()
-    mesh = design.panel_mesh
-    vertices = design.surface.to_3d(mesh.vertices)
-    material = Material(E=design.youngs_modulus, nu=design.poisson_ratio)
-    shell = Shell(
-        vertices,
-        mesh.faces,
-        thickness=design.thickness,
-        material=material,
-        rest="flat" if supports.rest == "flat" else "as_given",
-    )
-    bottom = mesh.boundary_vertices(design.lower.name)
-    top = mesh.boundary_vertices(design.upper.name)
+    shell = panel_shell(design, supports)
+    bottom, top = crease_vertices(design)
     point, axis = design.hinge_axis
     body = PlanarRigidBody if supports.handle == "planar" else AxisRigidBody
     handle = body(axis, point, name="top_handle").prescribe_rotation(math.radians(phi_max_deg))
@@ -362,18 +377,44 @@ def build_hinge_model(
     else:
         model.fix(bottom)
     model.attach(handle, top, clamp=clamped)
-    if supports.springs:
-        folded = design.states[1]
-        rotation = Rotation.from_rotvec(folded.handle_rotation * handle.axis).as_matrix()
-        crease_faces = _CreaseFaces(design, shell.faces, bottom, top)
-        signs = {k: np.mean(v) for k, v in crease_faces.folds(folded.panel_points, rotation).items()}
-        rest = math.radians(supports.crease_rest_deg)
-        for name, vertices_on in ((design.lower.name, bottom), (design.upper.name, top)):
-            model.add_crease_spring(
-                vertices_on, supports.crease_stiffness, rest * math.copysign(1.0, signs[name])
-            )
+    add_crease_springs(model, design, supports)
     probes = tuple(Probe(name, body=handle, dof=name) for name in handle.dof_names)
     return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset, supports)
+
+
+def panel_shell(design: Design, supports: Supports) -> Shell:
+    """The design's panel as a shell, at rest as designed or flat (`supports.rest`)."""
+    mesh = design.panel_mesh
+    return Shell(
+        design.surface.to_3d(mesh.vertices),
+        mesh.faces,
+        thickness=design.thickness,
+        material=Material(E=design.youngs_modulus, nu=design.poisson_ratio),
+        rest="flat" if supports.rest == "flat" else "as_given",
+    )
+
+
+def crease_vertices(design: Design) -> tuple[np.ndarray, np.ndarray]:
+    """Panel vertex indices on the bottom and on the top crease."""
+    mesh = design.panel_mesh
+    return mesh.boundary_vertices(design.lower.name), mesh.boundary_vertices(design.upper.name)
+
+
+def add_crease_springs(model: Model, design: Design, supports: Supports) -> None:
+    """The crease springs of `supports` (none when its stiffness is 0) along both creases of `model`'s
+    panel, each with its rest fold in the direction that crease folds in the stretch-free folded state."""
+    if not supports.springs:
+        return
+    bottom, top = crease_vertices(design)
+    folded = design.states[1]
+    rotation = Rotation.from_rotvec(folded.handle_rotation * design.hinge_axis[1]).as_matrix()
+    crease_faces = _CreaseFaces(design, model.shell.faces, bottom, top)
+    signs = {k: np.mean(v) for k, v in crease_faces.folds(folded.panel_points, rotation).items()}
+    rest = math.radians(supports.crease_rest_deg)
+    for name, vertices_on in ((design.lower.name, bottom), (design.upper.name, top)):
+        model.add_crease_spring(
+            vertices_on, supports.crease_stiffness, rest * math.copysign(1.0, signs[name])
+        )
 
 
 def _start_configuration(design: Design, start: Start) -> tuple[np.ndarray | None, float]:
