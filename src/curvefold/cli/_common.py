@@ -18,7 +18,7 @@ app = typer.Typer(
 console = Console()
 err_console = Console(stderr=True)
 
-PRESET_NAMES = ("reference", "long-hinge", "cone-hinge")
+PRESET_NAMES = ("reference", "long-hinge", "cone-hinge", "bump-crease")
 
 # design options, shared by `design` and `run`
 PresetArg = Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")]
@@ -40,6 +40,12 @@ NuOpt = Annotated[float | None, typer.Option("--nu", help="Poisson's ratio (poly
 MeshOpt = Annotated[float | None, typer.Option(help="Target mesh edge length \\[mm].")]
 ArcsOpt = Annotated[int | None, typer.Option(help="long-hinge: number of joined arcs.")]
 ApexOpt = Annotated[float | None, typer.Option(help="cone-hinge: apex depth below the arc \\[mm].")]
+BumpAmplitudeOpt = Annotated[
+    float | None, typer.Option(help="bump-crease: bump of the bottom crease along the rulings \\[mm].")
+]
+BumpWidthOpt = Annotated[
+    float | None, typer.Option(help="bump-crease: width w of the bump a·exp(−(s/w)²) \\[mm].")
+]
 
 
 def _fail(message: str) -> None:
@@ -64,6 +70,8 @@ DESIGN_OPTIONS = (
     "mesh_size",
     "n_arcs",
     "apex_depth",
+    "bump_amplitude",
+    "bump_width",
 )
 
 
@@ -74,7 +82,9 @@ def _design_parameters(preset: str, arguments: dict) -> dict:
     if preset not in PRESETS:
         _fail(f"unknown preset '{preset}'; choose one of: {', '.join(PRESETS)}")
     accepted = inspect.signature(PRESETS[preset]).parameters
-    given = {name: arguments[name] for name in DESIGN_OPTIONS if arguments[name] is not None}
+    # a command offers the design options that apply to it (`run` has no bump options: a bump-crease
+    # shell is bistable with one handle, not a two-handle hinge)
+    given = {name: arguments[name] for name in DESIGN_OPTIONS if arguments.get(name) is not None}
     for name, value in given.items():
         if name not in accepted:
             _fail(f"option --{name.replace('_', '-')} does not apply to preset '{preset}'")

@@ -12,6 +12,8 @@ from rich.table import Table
 from curvefold.cli._common import (
     ApexOpt,
     ArcsOpt,
+    BumpAmplitudeOpt,
+    BumpWidthOpt,
     EOpt,
     GOpt,
     MeshOpt,
@@ -45,6 +47,16 @@ def design(
     mesh_size: MeshOpt = None,
     n_arcs: ArcsOpt = None,
     apex_depth: ApexOpt = None,
+    bump_amplitude: BumpAmplitudeOpt = None,
+    bump_width: BumpWidthOpt = None,
+    crease_points: Annotated[
+        str | None,
+        typer.Option(
+            help="bump-crease: the bottom crease as a spline through flat points 's,z s,z ...' \\[mm], from "
+            "s = −s0 to s = +s0 (replaces the bump).",
+            show_default=False,
+        ),
+    ] = None,
     clearance: Annotated[float, typer.Option(help="Slot clearance over the sheet thickness \\[mm].")] = 0.2,
     handle_thickness: Annotated[float, typer.Option(help="Printed handle thickness \\[mm].")] = 4.0,
     slot_depth: Annotated[
@@ -74,6 +86,12 @@ def design(
         ("slot_depth", slot_depth),
     ):
         _check_finite(name, value)
+    if crease_points is not None:
+        if preset != "bump-crease":
+            _fail(f"option --crease-points does not apply to preset '{preset}'")
+        if bump_amplitude is not None or bump_width is not None:
+            _fail("--crease-points replaces the bump: give either it or --bump-amplitude/--bump-width")
+        kwargs["crease_points"] = _points(crease_points)
     builder = PRESETS[preset]
     folder = out if out is not None else Path(f"design-{preset}")
     try:
@@ -95,19 +113,41 @@ def design(
     table.add_column("value", justify="right")
     for name, entry in record["parameters"].items():
         if name != "preset":
-            table.add_row(name, f"{entry['value']:g} {entry['unit']}".strip(" -"))
+            value = entry["value"]
+            text = f"{value:g}" if isinstance(value, int | float) else str(value)
+            table.add_row(name, f"{text} {entry['unit']}".strip(" -"))
     console.print(table)
     for state in record["states"]:
         console.print(
             f"state [bold]{state['name']}[/]: driven-handle rotation φ = "
             f"[bold cyan]{state['handle_rotation_deg']:.3f}°[/] ({state['route']})"
         )
-    if "theta" in record["parameters"]:
+    if "theta" in record["parameters"] and record["states"][1]["route"] == "reflection":
         theta_deg = record["parameters"]["theta"]["value"]
         console.print(f"  closed form 2·(180° − 2θ) = {math.fmod(2 * (180 - 2 * theta_deg), 360):.3f}°")
     for v in record["verdicts"]:
         mark = "[green]ok[/]" if v["ok"] else "[bold red]FAIL[/]"
         console.print(f"{mark}  {escape(v['check'])}: {escape(v['detail'])}")
+    rigid = next((v for v in record["verdicts"] if v["check"].startswith("both handles stay rigid")), None)
+    if preset == "bump-crease" and rigid is not None and not rigid["ok"]:
+        console.print(
+            "  the non-planar bottom crease carries the top crease off its shape in the folded state: as "
+            "designed the shell is bistable held by the bottom handle alone (top crease free), see "
+            "docs/generalisations.md"
+        )
     console.print(f"wrote {len(record['files'])} files to [bold]{folder}[/]: {', '.join(record['files'])}")
     if not all(v["ok"] for v in record["verdicts"]):
         raise typer.Exit(code=1)
+
+
+def _points(text: str) -> list[tuple[float, float]]:
+    """Flat points from 's,z s,z ...' (space-separated pairs), or exit 2 naming --crease-points."""
+    try:
+        points = [tuple(float(x) for x in pair.split(",")) for pair in text.split()]
+    except ValueError:
+        points = []
+    if len(points) < 3 or any(len(p) != 2 or not all(math.isfinite(x) for x in p) for p in points):
+        _fail(
+            f"--crease-points = {text!r} is out of range: give at least 3 finite points 's,z s,z ...' \\[mm]"
+        )
+    return points

@@ -15,18 +15,27 @@ Convention of the reference sample (written once here, drawn in docs/conventions
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
 import numpy as np
 
 from curvefold.designs.design import Design
-from curvefold.geometry.creases import planar_crease
+from curvefold.geometry.creases import Crease, check_creases_apart, crease_from_flat_curve, planar_crease
 from curvefold.geometry.curves import PlanarCurve, circular_arc, periodic_arcs
 from curvefold.geometry.rigid import Plane
 from curvefold.geometry.surfaces import DevelopableSurface, GeneralizedCone, GeneralizedCylinder
 
-__all__ = ["PRESETS", "DesignParameterError", "cone_hinge", "long_hinge", "reference"]
+__all__ = [
+    "PRESETS",
+    "DesignParameterError",
+    "bump_crease",
+    "bumped_crease",
+    "cone_hinge",
+    "long_hinge",
+    "reference",
+]
 
 
 class DesignParameterError(ValueError):
@@ -145,8 +154,86 @@ def cone_hinge(
     return _butterfly(GeneralizedCone(directrix, (0.0, 0.0, -apex_depth)), params)
 
 
+def bumped_crease(
+    surface: DevelopableSurface,
+    base: Crease,
+    amplitude: float,
+    width: float,
+    name: str,
+    samples: int = 121,
+) -> Crease:
+    """`base` pushed along the rulings by the bump a·exp(−(u/w)²) about the apex ruling u = 0.
+
+    The bump keeps the crease's ends on the sheet's end rulings and is smooth to every order: eq. 2
+    takes the crease's third derivatives, so a kink or a corner in the bump would make the rulings fan.
+    The crease is sampled exactly from `base`'s plane (`samples` rulings) before the spline of
+    :func:`~curvefold.geometry.creases.crease_from_flat_curve`: interpolating the stored polyline
+    instead puts its kinks into the third derivatives, enough for the rulings to cross.
+
+    Args:
+        base: a planar crease (its plane is re-cut at `samples` rulings).
+        amplitude, width: a and w [mm]; a > 0 moves the crease towards +v.
+    """
+    exact = planar_crease(surface, base.plane, name, samples)
+    _, direction = surface.ruling_flat(exact.u)
+    flat = exact.flat + (amplitude * np.exp(-((exact.u / width) ** 2)))[:, None] * direction
+    return crease_from_flat_curve(surface, flat, name)
+
+
+def bump_crease(
+    R: float = 55.0,
+    theta: float = 65.0,
+    s0: float = 30.0,
+    g: float = 6.0,
+    t: float = 0.5,
+    bump_amplitude: float = 0.5,
+    bump_width: float = 20.0,
+    crease_points: tuple[tuple[float, float], ...] | None = None,
+    handle_width: float = 10.0,
+    E: float = 1500.0,
+    nu: float = 0.4,
+    mesh_size: float = 1.5,
+) -> Design:
+    """The reference sample with a non-planar fixed (bottom) crease (Fig. 5E).
+
+    The bottom crease is the reference's planar crease plus a bump a·exp(−(s/w)²) along the rulings
+    (towards +z for a > 0), centred on the apex so that the design stays mirror-symmetric; or, with
+    `crease_points`, the spline through those flat-pattern points (s, z) [mm], the first on the end
+    ruling s = −s0 and the last on s = +s0. Its second stretch-free state comes from eqs. 2–3 (the
+    "rulings" route). The top crease stays planar, but the folded panel carries it off its designed
+    shape, so the top handle cannot stay rigid: the shell is bistable held by the bottom handle alone,
+    which is how :func:`curvefold.studies.generalisations.relax_one_handle` simulates it.
+    """
+    params = {"preset": "bump-crease", **locals()}
+    _check_common(params)
+    surface = GeneralizedCylinder(circular_arc(R, s0))
+    if crease_points is None:
+        del params["crease_points"]
+        _check("bump_width", bump_width, bump_width > 0, "> 0 mm")
+        _check("bump_amplitude", bump_amplitude, abs(bump_amplitude) < g, f"in (−g, g) = (−{g:g}, {g:g}) mm")
+        design = _butterfly(surface, params)
+        lower = bumped_crease(surface, design.lower, bump_amplitude, bump_width, design.lower.name)
+    else:
+        del params["bump_amplitude"], params["bump_width"]
+        try:
+            points = np.asarray(crease_points, float)
+        except (TypeError, ValueError):
+            points = np.empty((0, 0))
+        if points.ndim != 2 or points.shape[1] != 2 or len(points) < 3 or not np.all(np.isfinite(points)):
+            raise ValueError(
+                f"crease_points = {crease_points!r} is out of range: it must be at least 3 finite "
+                "flat-pattern points (s, z) [mm]"
+            )
+        params["crease_points"] = points.tolist()
+        design = _butterfly(surface, params)
+        lower = crease_from_flat_curve(surface, points, design.lower.name)
+    check_creases_apart(surface, lower, design.upper)
+    return dataclasses.replace(design, lower=lower)
+
+
 PRESETS: dict[str, Callable[..., Design]] = {
     "reference": reference,
     "long-hinge": long_hinge,
     "cone-hinge": cone_hinge,
+    "bump-crease": bump_crease,
 }

@@ -1,0 +1,35 @@
+"""Simulations of the generalisations: the non-planar crease's one-handle shell lands on eqs. 2–3."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from curvefold.designs.presets import bump_crease
+from curvefold.studies.generalisations import relax_one_handle
+
+
+def test_relaxed_second_state_of_a_bump_crease_approaches_the_prediction_as_t_shrinks():
+    """The folded one-handle shell relaxes to a stable state whose distance from the stretch-free
+    prediction falls with t (3 mm mesh): stretching ∝ t, bending ∝ t³, so the thin limit is isometric.
+    It stays on the folded branch: far nearer the prediction than the designed state is."""
+    design = bump_crease(bump_amplitude=0.5, bump_width=20.0, mesh_size=3.0)
+    runs = [relax_one_handle(design, "folded", t) for t in (0.5, 0.25, 0.125)]
+    assert all(r.stable for r in runs)
+    rms = [r.rms_distance for r in runs]
+    assert rms[0] > rms[1] > rms[2]
+    assert rms[2] / rms[0] < 0.7
+    designed = design.surface.to_3d(design.panel_mesh.vertices)
+    away = np.sqrt(np.mean(np.sum((runs[-1].predicted - designed) ** 2, axis=1)))
+    assert rms[-1] < 0.1 * away
+
+
+def test_designed_state_is_stress_free_and_stays():
+    design = bump_crease(mesh_size=3.0)
+    r = relax_one_handle(design, "designed")
+    assert r.stable and r.max_distance < 1e-8 and r.stretching + r.bending < 1e-12
+
+
+def test_relax_one_handle_refuses_an_unknown_state():
+    with pytest.raises(ValueError, match="state must be"):
+        relax_one_handle(bump_crease(mesh_size=3.0), "pseudocrease")
