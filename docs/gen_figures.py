@@ -97,6 +97,30 @@ def nonplanar(path: Path = FIGURES / "gen_nonplanar.png") -> None:
     print(f"wrote {path}")
 
 
+def strip(path: Path = FIGURES / "gen_strip.png") -> None:
+    """Fig. 5D: strips designed to snap into a heart and the letters P and U (300 mm)."""
+    from curvefold.designs.strip import design_strip, heart, letter_p, letter_u
+    from curvefold.viz.strip import plot_strip_shapes
+
+    bowl = 375.0 + (np.arange(5) + 0.5) * math.pi * 75.0 / 5  # five hinges round a bowl of radius 75 mm
+    strips = [
+        design_strip(heart(300.0), 13),
+        design_strip(letter_p(300.0), positions=np.concatenate([[300.0], bowl])),
+        design_strip(letter_u(300.0), positions=bowl - 150.0),
+    ]
+    print("target  length [mm]  hinges (snapped)  θ of the snapped hinges [deg]  max / RMS error [mm]")
+    for st in strips:
+        thetas = " ".join(f"{x:.2f}" for x in st.theta[st.snapped])
+        print(
+            f"{st.target.name:6}  {st.target.length:11.1f}  {len(st.theta):6} ({st.snapped.sum():2})  "
+            f"{thetas:>40}  {st.max_error:.2f} / {st.rms_error:.2f}"
+        )
+    plot_strip_shapes(
+        path, [st.picture() for st in strips], "strips of bistable hinges, all snapped hinges folded"
+    )
+    print(f"wrote {path}")
+
+
 if __name__ == "__main__":
     for name in sys.argv[1:] or ["nonplanar"]:
         globals()[name]()

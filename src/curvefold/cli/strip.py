@@ -1,0 +1,120 @@
+"""`curvefold strip`: a strip of bistable hinges designed to snap into a target shape (Fig. 5D)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from curvefold.cli._common import _check_finite, _fail, app, console
+
+TARGETS = ("heart", "P", "U")
+
+
+@app.command()
+def strip(
+    target: Annotated[
+        str,
+        typer.Argument(
+            help=f"Target shape: {', '.join(TARGETS)}, or a CSV file of points x,y \\[mm] along the curve."
+        ),
+    ] = "heart",
+    size: Annotated[float, typer.Option(help="Heart width or letter height \\[mm].")] = 300.0,
+    hinges: Annotated[
+        int | None,
+        typer.Option(help="Number of evenly spaced hinges (default: one per 70 mm).", show_default=False),
+    ] = None,
+    positions: Annotated[
+        str | None,
+        typer.Option(
+            help="Hinge centres along the strip 'z1 z2 ...' \\[mm] (replaces --hinges).", show_default=False
+        ),
+    ] = None,
+    R: Annotated[float, typer.Option("--R", help="Radius of the hinges' arc R \\[mm].")] = 55.0,
+    s0: Annotated[
+        float, typer.Option("--s0", help="Half arc length s0 = half the strip's width \\[mm].")
+    ] = 15.0,
+    g: Annotated[float, typer.Option("--g", help="Half gap between each hinge's creases \\[mm].")] = 6.0,
+    t: Annotated[float, typer.Option("--t", help="Sheet thickness t \\[mm].")] = 0.5,
+    theta_min: Annotated[float, typer.Option(help="Smallest buildable θ \\[deg] (largest turn).")] = 50.0,
+    theta_max: Annotated[float, typer.Option(help="Largest buildable θ \\[deg] (smallest turn).")] = 85.0,
+    out: Annotated[Path | None, typer.Option(help="Output folder (default: strip-<target>).")] = None,
+) -> None:
+    """Solve each hinge's θ so that the snapped strip follows the target; write its crease pattern.
+
+    Writes pattern.svg/.dxf/.png (true scale), strip.png (target against the designed shape, with the
+    error) and strip.json. Exit code 1 when neighbouring hinges' creases overlap in the pattern.
+    """
+    from curvefold.designs.strip import design_strip, heart, letter_p, letter_u, write_strip
+
+    for name, value in (("size", size), ("R", R), ("s0", s0), ("g", g), ("t", t)):
+        _check_finite(name, value)
+    if target in TARGETS:
+        if not size > 0:
+            _fail(f"--size = {size:g} is out of range: it must be > 0 mm")
+        shape = {"heart": heart, "P": letter_p, "U": letter_u}[target](size)
+    else:
+        shape = _read_target(Path(target))
+    z = None
+    if positions is not None:
+        try:
+            z = [float(x) for x in positions.split()]
+        except ValueError:
+            _fail(f"--positions = {positions!r} is out of range: give hinge centres 'z1 z2 ...' \\[mm]")
+    n = hinges if hinges is not None or z is not None else max(1, round(shape.length / 70.0))
+    try:
+        result = design_strip(shape, n, positions=z, R=R, s0=s0, g=g, t=t, theta_range=(theta_min, theta_max))
+        record = write_strip(result, out if out is not None else Path(f"strip-{shape.name}"))
+    except ValueError as err:
+        _fail(escape(str(err)))
+    table = Table(title=f"curvefold strip [bold]{escape(shape.name)}[/] ({shape.length:.1f} mm long)")
+    for col in ("hinge", "z \\[mm]", "snapped", "θ \\[deg]", "turn \\[deg]"):
+        table.add_column(col, justify="right")
+    for i, h in enumerate(record["hinges"], start=1):
+        table.add_row(
+            str(i),
+            f"{h['position_mm']:.1f}",
+            "yes" if h["snapped"] else "no",
+            f"{h['theta_deg']:.2f}",
+            f"{h['turn_deg']:+.2f}",
+        )
+    console.print(table)
+    console.print(
+        f"error: max (Hausdorff) [bold]{result.max_error:.3g} mm[/], RMS {result.rms_error:.3g} mm "
+        f"({100 * result.max_error / shape.length:.2g} % of the length)"
+    )
+    if not result.converged:
+        console.print("[bold red]the least squares did not converge[/]: the angles are its last iterate")
+    if result.at_bounds:
+        console.print(
+            f"[bold yellow]hinges {', '.join(str(i + 1) for i in result.at_bounds)} sit at the θ range's "
+            "ends[/]: the target asks for turns no buildable hinge makes there"
+        )
+    gaps = result.segment_gaps()
+    ok = bool(math.isfinite(gaps.min()) and gaps.min() > 0)
+    mark = "[green]ok[/]" if ok else "[bold red]FAIL[/]"
+    console.print(f"{mark}  rigid sheet between neighbouring hinges' creases: smallest {gaps.min():.3g} mm")
+    console.print(f"wrote {len(record['files'])} files: {', '.join(record['files'])}")
+    if not ok:
+        raise typer.Exit(code=1)
+
+
+def _read_target(path: Path):
+    """A target from a CSV file of x,y points [mm] (one header line allowed), or exit 2 saying why."""
+    import numpy as np
+
+    from curvefold.designs.strip import StripTarget
+
+    if not path.is_file():
+        _fail(f"target {str(path)!r} is neither {', '.join(TARGETS)} nor a readable CSV file")
+    for header in (0, 1):
+        try:
+            points = np.loadtxt(path, delimiter=",", ndmin=2, comments="#", skiprows=header)
+            return StripTarget(path.stem, points)
+        except ValueError as err:
+            error = err
+    _fail(escape(f"{path}: {error}"))
