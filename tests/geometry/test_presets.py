@@ -6,19 +6,38 @@ import numpy as np
 import pytest
 import shapely
 
-from curvefold.designs.presets import PRESETS, DesignParameterError, cone_hinge, long_hinge, reference
+from curvefold.designs.presets import (
+    PRESETS,
+    DesignParameterError,
+    bump_crease,
+    cone_hinge,
+    long_hinge,
+    periodic_cones,
+    reference,
+)
 
 TAGS = {"bottom_crease", "top_crease", "free_edge_start", "free_edge_end"}
 
 
-@pytest.fixture(scope="module", params=sorted(PRESETS))
+# the two-handle hinges with planar creases; the bump-crease shell (a non-planar fixed crease, bistable
+# with its bottom handle alone) has its own tests in test_nonplanar_preset.py
+HINGES = sorted(set(PRESETS) - {"bump-crease"})
+
+
+@pytest.fixture(scope="module", params=HINGES)
 def design(request):
     return PRESETS[request.param]()
 
 
 def test_presets_registry():
-    """PRESETS maps the three names to their builders."""
-    assert PRESETS == {"reference": reference, "long-hinge": long_hinge, "cone-hinge": cone_hinge}
+    """PRESETS maps the names to their builders."""
+    assert PRESETS == {
+        "reference": reference,
+        "long-hinge": long_hinge,
+        "cone-hinge": cone_hinge,
+        "bump-crease": bump_crease,
+        "periodic-cones": periodic_cones,
+    }
 
 
 def test_verdicts_all_ok(design):

@@ -18,7 +18,7 @@ app = typer.Typer(
 console = Console()
 err_console = Console(stderr=True)
 
-PRESET_NAMES = ("reference", "long-hinge", "cone-hinge", "bump-crease")
+PRESET_NAMES = ("reference", "long-hinge", "cone-hinge", "bump-crease", "periodic-cones")
 
 # design options, shared by `design` and `run`
 PresetArg = Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")]
@@ -38,8 +38,10 @@ WidthOpt = Annotated[float | None, typer.Option(help="Handle tab width beyond ea
 EOpt = Annotated[float | None, typer.Option("--E", help="Young's modulus \\[MPa] (polypropylene 1500).")]
 NuOpt = Annotated[float | None, typer.Option("--nu", help="Poisson's ratio (polypropylene 0.4).")]
 MeshOpt = Annotated[float | None, typer.Option(help="Target mesh edge length \\[mm].")]
-ArcsOpt = Annotated[int | None, typer.Option(help="long-hinge: number of joined arcs.")]
-ApexOpt = Annotated[float | None, typer.Option(help="cone-hinge: apex depth below the arc \\[mm].")]
+ArcsOpt = Annotated[int | None, typer.Option(help="long-hinge, periodic-cones: number of joined arcs.")]
+ApexOpt = Annotated[
+    float | None, typer.Option(help="cone-hinge, periodic-cones: apex depth below the arc \\[mm].")
+]
 BumpAmplitudeOpt = Annotated[
     float | None, typer.Option(help="bump-crease: bump of the bottom crease along the rulings \\[mm].")
 ]

@@ -34,6 +34,7 @@ __all__ = [
     "bumped_crease",
     "cone_hinge",
     "long_hinge",
+    "periodic_cones",
     "reference",
 ]
 
@@ -154,6 +155,34 @@ def cone_hinge(
     return _butterfly(GeneralizedCone(directrix, (0.0, 0.0, -apex_depth)), params)
 
 
+def periodic_cones(
+    R: float = 55.0,
+    theta: float = 65.0,
+    s0: float = 20.0,
+    g: float = 6.0,
+    t: float = 0.5,
+    n_arcs: int = 3,
+    apex_depth: float = 300.0,
+    handle_width: float = 10.0,
+    E: float = 1500.0,
+    nu: float = 0.4,
+    mesh_size: float = 2.0,
+) -> Design:
+    """The butterfly construction on periodically joined cones (Fig. 5B): the cone over n periodically
+    joined arcs (:func:`~curvefold.geometry.curves.periodic_arcs`) from one apex below the middle of
+    their chord, at depth apex_depth. For n = 1 it is the cone hinge.
+    """
+    params = {"preset": "periodic-cones", **locals()}
+    _check_common(params)
+    _check("n_arcs", n_arcs, n_arcs >= 1 and float(n_arcs).is_integer(), "an integer ≥ 1")
+    _check("s0", s0, s0 < 0.5 * math.pi * R, f"< πR/2 = {0.5 * math.pi * R:.4g} mm for joined arcs")
+    _check("apex_depth", apex_depth, apex_depth > 4 * g, f"> 4g = {4 * g:g} mm")
+    params["n_arcs"] = int(n_arcs)
+    directrix = periodic_arcs(R, s0, int(n_arcs))
+    ends = directrix.point(np.array([directrix.s_min, directrix.s_max]))
+    return _butterfly(GeneralizedCone(directrix, (float(ends[:, 0].mean()), 0.0, -apex_depth)), params)
+
+
 def bumped_crease(
     surface: DevelopableSurface,
     base: Crease,
@@ -236,4 +265,5 @@ PRESETS: dict[str, Callable[..., Design]] = {
     "long-hinge": long_hinge,
     "cone-hinge": cone_hinge,
     "bump-crease": bump_crease,
+    "periodic-cones": periodic_cones,
 }
