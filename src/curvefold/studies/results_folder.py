@@ -47,6 +47,7 @@ OUTPUTS = (
     "energy_split.png",
     "moment.png",
     "stable_states.png",
+    "state_b_vs_pseudocrease.png",
 )
 _OWN_NAMES = frozenset((*OUTPUTS, CONFIG_NAME, CHECKPOINT_NAME, MANIFEST_NAME))
 _ENTRY = re.compile(r"(states/)?[A-Za-z0-9_][A-Za-z0-9_.-]*")

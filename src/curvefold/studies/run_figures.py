@@ -1,13 +1,50 @@
-"""The figures of a hinge study's results folder, drawn from its rows, summary and path."""
+"""The figures of a hinge study's results folder, drawn from its rows, summary and path.
+
+Every run draws the paper's figures: Fig. 2E (``energy_vs_rotation.png`` from the path,
+``branch_catalogue.png`` with the catalogue), Fig. 3A (``handle_trace.png``), Fig. 3B
+(``branches_3d.png``), Fig. 3C (``state_b_vs_pseudocrease.png``), the stable states with both handles
+(``stable_states.png``), and two diagnostics (``energy_split.png``, ``moment.png``).
+
+The pictures of the stable states are solved here at their φ*: each distinct stable state from the path
+point of its branch nearest to it (one continuation step), the both-creases-folded state relaxed from the
+stretch-free prediction at its rest angle (:func:`curvefold.studies.folded_state.folded_rest_state`
+gives the angle, not the shape).
+"""
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from pathlib import Path
 
-from curvefold.studies.hinge import HingeModel
-from curvefold.studies.physical_path import PhysicalPath
+import numpy as np
 
-__all__ = ["nearest_row", "write_figures"]
+from curvefold.designs.design import Design
+from curvefold.geometry.pseudocrease import pseudocrease_state
+from curvefold.geometry.rigid import apply, fit_rigid_motion, signed_rotation_angle
+from curvefold.mechanics import State
+from curvefold.studies.hinge import HingeModel, build_hinge_model
+from curvefold.studies.physical_path import (
+    Equilibrium,
+    PathFollowingFailed,
+    PhysicalPath,
+    physical_path,
+)
+
+__all__ = [
+    "StablePicture",
+    "nearest_row",
+    "stable_pictures",
+    "state_b",
+    "tracked_circle_radius",
+    "write_figures",
+]
+
+# a stable state is pictured from a path point of its branch at most this far from φ* [deg]
+NEAR_DEG = 5.0
+# the folded state counts as one of the distinct stable states when of the same branch this close [deg]
+SAME_STATE_DEG = 0.5
+DENSITY_LABEL = "energy density [N·mm/mm²]"
 
 
 def nearest_row(rows: list[dict], state: dict) -> int:
@@ -18,36 +55,228 @@ def nearest_row(rows: list[dict], state: dict) -> int:
     )
 
 
+def tracked_circle_radius(hinge: HingeModel) -> float:
+    """The radius [mm] of the circle the tracked point follows while the panel turns about the bottom
+    crease alone (Fig. 3A): 2g for a design with a gap g between its creases, else the designed tracked
+    point's distance from the origin (the two agree on the reference: a test)."""
+    g = hinge.design.parameters.get("g")
+    if g is not None:
+        return 2.0 * float(g)
+    if hinge.phi_offset != 0.0:
+        raise ValueError("tracked_circle_radius needs a model that starts as designed (or a design with g)")
+    return float(math.hypot(*hinge.tracked_point(hinge.model.initial_state())))
+
+
+@dataclass
+class StablePicture:
+    """A stable state as drawn: its record (branch, phi_deg, energy, track_y, track_z), the model and
+    state it was solved in, and the picture's title."""
+
+    record: dict
+    hinge: HingeModel
+    state: State
+    name: str
+
+    def _top_pose(self, positions: np.ndarray) -> np.ndarray:
+        """The top handle's rigid motion from its designed pose: that of the top crease's vertices."""
+        designed = self.hinge.design.surface.to_3d(self.hinge.design.panel_mesh.vertices)
+        return fit_rigid_motion(designed[self.hinge.top], positions[self.hinge.top])[0]
+
+    def panel(self) -> dict:
+        """The dict :func:`curvefold.viz.states.plot_states` draws: panel coloured by energy density
+        [N·mm/mm²], both handles."""
+        model = self.hinge.model
+        fe = model.face_energies(self.state)
+        positions = model.positions(self.state)
+        return {
+            "name": self.name,
+            "panel": (positions, model.shell.faces),
+            "handles": handle_surfaces(self.hinge.design, self._top_pose(positions)),
+            "face_values": fe.stretching_density + fe.bending_density,
+        }
+
+
+def handle_surfaces(design: Design, top_pose: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Both handles' meshes (vertices (n, 3) [mm], faces): the bottom one as designed (held there), the
+    top one moved by the 4×4 rigid motion `top_pose` from its designed pose."""
+    bottom, top = design.handles
+    surfaces = []
+    for handle, pose in ((bottom, np.eye(4)), (top, top_pose)):
+        mesh = design.handle_meshes[handle.name]
+        surfaces.append((apply(pose, design.surface.to_3d(mesh.vertices)), mesh.faces))
+    return surfaces
+
+
+def stable_pictures(
+    hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict
+) -> tuple[list[StablePicture], list[dict]]:
+    """The pictures of the designed state (the path's start), of every distinct stable state and of the
+    folded state, each solved at its φ*; and the records of every stable state (the distinct ones and the
+    folded one, once each), with the tracked point of those pictured.
+
+    A distinct stable state with a path point of its branch within `NEAR_DEG` is solved from that point;
+    the one that is the folded state (same branch, φ* within `SAME_STATE_DEG`), or the folded state when
+    no distinct one is, from the stretch-free prediction; any other is not pictured."""
+    start = rows[0]
+    pictures = [
+        StablePicture(
+            start, hinge, path.points[0].state, f"designed: {start['branch']}, φ = {start['phi_deg']:.0f}°"
+        )
+    ]
+    folded = summary.get("folded_state") or {}
+    phi_rest = folded.get("phi_rest_deg")
+    records = []
+    folded_seen = False
+    for s in summary["distinct_stable_states"]:
+        is_folded = (
+            phi_rest is not None
+            and s["branch"] == folded["branch"]
+            and abs(s["phi_deg"] - phi_rest) <= SAME_STATE_DEG
+        )
+        folded_seen |= is_folded
+        i = nearest_row(rows, s)
+        if rows[i]["branch"] == s["branch"] and abs(rows[i]["phi_deg"] - s["phi_deg"]) <= NEAR_DEG:
+            model, state = hinge, _solved_at(hinge, path.points[i], s["phi_deg"]).state
+        elif is_folded:
+            model, state = _folded(hinge, s["phi_deg"])
+        else:
+            records.append(s)
+            continue
+        y, z = model.tracked_point(state)
+        records.append({**s, "track_y": y, "track_z": z})
+        name = f"{'folded, ' if is_folded else ''}{s['branch']}: φ* = {s['phi_deg']:.1f}°"
+        pictures.append(StablePicture(records[-1], model, state, name))
+    if phi_rest is not None and not folded_seen:
+        model, state = _folded(hinge, phi_rest)
+        y, z = model.tracked_point(state)
+        records.append(
+            {
+                "branch": folded["branch"],
+                "phi_deg": phi_rest,
+                "energy": folded["energy"],
+                "track_y": y,
+                "track_z": z,
+            }
+        )
+        name = f"folded, {folded['branch']}: φ* = {phi_rest:.1f}°"
+        pictures.append(StablePicture(records[-1], model, state, name))
+    return pictures, sorted(records, key=lambda r: r["phi_deg"])
+
+
+def _folded(hinge: HingeModel, phi_deg: float) -> tuple[HingeModel, State]:
+    """The both-creases-folded equilibrium at `phi_deg`, relaxed from the stretch-free folded state."""
+    other = build_hinge_model(hinge.design, 90.0, hinge.supports, start="folded")
+    return other, physical_path(other, [math.degrees(other.phi_offset), phi_deg]).points[-1].state
+
+
+def _solved_at(hinge: HingeModel, near: Equilibrium, phi_deg: float) -> Equilibrium:
+    """The equilibrium at `phi_deg` continued from `near` (the point itself if that fails)."""
+    try:
+        return physical_path(hinge, [phi_deg], resume=PhysicalPath([near])).points[-1]
+    except PathFollowingFailed:
+        return near
+
+
+def state_b(pictures: list[StablePicture]) -> StablePicture | None:
+    """Stable state B: the one-crease stable state (branch 1 or 1′) at the larger φ* (None if none)."""
+    from curvefold.studies.run import PSEUDOCREASE_BRANCHES
+
+    one_crease = [p for p in pictures[1:] if p.record["branch"] in PSEUDOCREASE_BRANCHES]
+    return max(one_crease, key=lambda p: p.record["phi_deg"], default=None)
+
+
 def write_figures(
     out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict, branch_rows: list[dict]
 ) -> None:
-    from curvefold.viz import study_figures as fig
+    from curvefold.viz import energy_figures, trace_figures
     from curvefold.viz.states import plot_states
 
     title = f"curvefold {hinge.design.name}"
-    jumps, stable = summary["jumps"], summary["stable_states"]
-    fig.plot_energy_vs_rotation(out / "energy_vs_rotation.png", rows, jumps, stable, title)
+    jumps = summary["jumps"]
+    pictures, stars = stable_pictures(hinge, path, rows, summary)
+    energy_figures.plot_energy_vs_rotation(
+        out / "energy_vs_rotation.png",
+        rows,
+        jumps,
+        stars,
+        f"{title}: energy along the physical path (Fig. 2E)",
+    )
     if branch_rows:
-        fig.plot_branch_catalogue(out / "branch_catalogue.png", branch_rows, rows, jumps, title)
-    fig.plot_handle_trace(out / "handle_trace.png", rows, title)
-    fig.plot_branches_3d(out / "branches_3d.png", rows, stable, title)
-    fig.plot_energy_split(out / "energy_split.png", rows, jumps, title)
-    fig.plot_moment(out / "moment.png", rows, title)
-    pictures = []
-    for s in summary["distinct_stable_states"]:
-        i = nearest_row(rows, s)
-        fe = hinge.model.face_energies(path.points[i].state)
-        pictures.append(
-            {
-                "name": f"branch {s['branch']}: φ* = {s['phi_deg']:.1f}°",
-                "panel": (hinge.model.positions(path.points[i].state), hinge.model.shell.faces),
-                "face_values": fe.stretching_density + fe.bending_density,
-            }
+        energy_figures.plot_branch_catalogue(
+            out / "branch_catalogue.png",
+            branch_rows,
+            rows,
+            jumps,
+            stars,
+            title=f"{title}: every traced branch and the physical path (Fig. 2E)",
         )
-    if pictures:
-        plot_states(
-            out / "stable_states.png",
-            pictures,
-            f"{title}: stable states",
-            value_label="energy density [N·mm/mm²]",
+    trace_figures.plot_handle_trace(
+        out / "handle_trace.png",
+        rows,
+        f"{title}: tracked point of the top handle (Fig. 3A)",
+        radius=tracked_circle_radius(hinge),
+        branch_rows=branch_rows,
+        stable_states=[s for s in stars if "track_y" in s],
+    )
+    panels = [p.panel() for p in pictures]
+    trace_figures.plot_branches_3d(
+        out / "branches_3d.png",
+        rows,
+        [s for s in stars if "track_y" in s],
+        f"{title}: branches in (y, z, φ) of the tracked point (Fig. 3B)",
+        branch_rows=branch_rows,
+        shapes=panels,
+        value_label=DENSITY_LABEL,
+    )
+    energy_figures.plot_energy_split(out / "energy_split.png", rows, jumps, title)
+    energy_figures.plot_moment(out / "moment.png", rows, title, jumps=jumps)
+    plot_states(
+        out / "stable_states.png", panels, f"{title}: stable states (handle free)", value_label=DENSITY_LABEL
+    )
+    write_state_b_figure(out / "state_b_vs_pseudocrease.png", state_b(pictures), title)
+
+
+def write_state_b_figure(target: Path, b: StablePicture | None, title: str) -> dict | None:
+    """Fig. 3C: state B against the sharp-pseudocrease model of the crease it has folded, overlaid in two
+    views, with the distance between the two panels (per vertex, the same mesh). Without a state B the
+    figure says so. Returns the distances [mm] and the model's handle rotation [deg], or None."""
+    from curvefold.studies.run import PSEUDOCREASE_BRANCHES
+    from curvefold.viz.states import plot_overlay
+    from curvefold.viz.study_style import plot_message
+
+    if b is None:
+        plot_message(
+            target,
+            f"{title}: state B against the sharp-pseudocrease model (Fig. 3C)",
+            "no one-crease stable state (branch 1 or 1′) was found: no state B to compare",
         )
+        return None
+    design = b.hinge.design
+    folded = PSEUDOCREASE_BRANCHES[b.record["branch"]]
+    model = pseudocrease_state(design.surface, design.lower, design.upper, folded, design.panel_mesh.vertices)
+    simulated = b.panel()
+    distance = np.linalg.norm(model.panel_points - simulated["panel"][0], axis=1)
+    result = {
+        "distance_rms_mm": float(np.sqrt(np.mean(distance**2))),
+        "distance_max_mm": float(distance.max()),
+        "model_handle_rotation_deg": math.degrees(
+            signed_rotation_angle(model.handle_pose, design.hinge_axis[1])
+        ),
+    }
+    plot_overlay(
+        target,
+        {**simulated, "name": f"simulated state B ({b.name}), colour: energy density"},
+        {
+            "panel": (model.panel_points, design.panel_mesh.faces),
+            "handles": handle_surfaces(design, model.handle_pose),
+        },
+        f"{title}: state B against the sharp-pseudocrease model, {folded} crease folded (Fig. 3C)",
+        note=(
+            f"panel vertices apart by {result['distance_rms_mm']:.2f} mm RMS, "
+            f"{result['distance_max_mm']:.2f} mm at most; model handle at "
+            f"{result['model_handle_rotation_deg']:.1f}°, simulated φ* = {b.record['phi_deg']:.1f}°"
+        ),
+        value_label=DENSITY_LABEL,
+        prediction_label="sharp-pseudocrease model (red)",
+    )
+    return result

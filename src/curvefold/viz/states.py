@@ -18,11 +18,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
 from curvefold.io._paths import output_path
 
-__all__ = ["plot_pattern", "plot_states"]
+__all__ = ["draw_states_small", "plot_overlay", "plot_pattern", "plot_states"]
 
 Surface = tuple[np.ndarray, np.ndarray]
 
@@ -77,20 +79,7 @@ def plot_states(
     FigureCanvasAgg(fig)
     for i, state in enumerate(checked):
         ax = fig.add_subplot(1, len(checked), i + 1, projection="3d")
-        vertices, faces = state["panel"]
-        panel_rgb = (
-            PANEL_COLOR
-            if state["face_values"] is None
-            else colormaps[COLORMAP](norm(state["face_values"]))[:, :3]
-        )
-        triangles = [vertices[faces]] + [v[f] for v, f in state["handles"]]
-        colors = [_shaded(vertices, faces, panel_rgb)] + [
-            _shaded(v, f, HANDLE_COLOR) for v, f in state["handles"]
-        ]
-        # One collection for panel and handles, so faces are depth-sorted against each other.
-        ax.add_collection3d(
-            Poly3DCollection(np.vstack(triangles), facecolors=np.vstack(colors), edgecolors="none")
-        )
+        _draw(ax, state, norm)
         _frame(ax, _centre(state), half)
         ax.set_title(state["name"], fontsize=12)
     if norm is not None:
@@ -99,6 +88,87 @@ def plot_states(
     fig.suptitle(title, fontsize=14)
     fig.savefig(target, dpi=DPI)
     return target
+
+
+OVERLAY_COLOR = "red"
+# the two views of an overlay: the shared view, and along the hinge axis (the side view y–z)
+OVERLAY_VIEWS = ({"elev": 25.0, "azim": -60.0}, {"elev": 0.0, "azim": 0.0})
+
+
+def plot_overlay(
+    path_png: str | os.PathLike[str],
+    state: dict[str, Any],
+    prediction: dict[str, Any],
+    title: str,
+    *,
+    note: str = "",
+    value_label: str = "",
+    prediction_label: str = "prediction",
+) -> Path:
+    """A simulated state with a predicted one drawn over it as a red wire frame, in two views.
+
+    The simulated state is shaded (coloured by its ``face_values`` when given); the prediction's mesh
+    edges are drawn on top of it, so both stay visible where they part. The views are
+    :data:`OVERLAY_VIEWS`: the shared 3D view and the side view along x.
+
+    Args:
+        state: the simulated state, a dict as in :func:`plot_states`.
+        prediction: the predicted state: ``panel`` ((n, 3) vertices [mm], (m, 3) faces) and optional
+            ``handles``.
+        note: a line printed under the title (e.g. the distance between the two).
+
+    Returns:
+        The written path.
+
+    Raises:
+        ValueError: on a bad path or malformed meshes or values.
+    """
+    target = output_path(path_png, [".png"])
+    simulated = _checked_state(state, 0)
+    predicted = _checked_state({"name": prediction_label, **prediction}, 1)
+    norm = (
+        Normalize(*_value_range([simulated["face_values"]])) if simulated["face_values"] is not None else None
+    )
+    both = np.vstack([_all_vertices(simulated), _all_vertices(predicted)])
+    centre = (both.min(axis=0) + both.max(axis=0)) / 2
+    half = float(np.ptp(both, axis=0).max()) / 2 or 1.0
+    edges = [_edges(v, f) for v, f in [predicted["panel"], *predicted["handles"]]]
+
+    fig = Figure(figsize=(2 * _SUBPLOT_SIZE_IN + 1.5, _SUBPLOT_SIZE_IN + 1.0))
+    FigureCanvasAgg(fig)
+    for i, view in enumerate(OVERLAY_VIEWS):
+        # the wire frame on top of the surface, not depth-sorted into it (it is an overlay)
+        ax = fig.add_subplot(1, len(OVERLAY_VIEWS), i + 1, projection="3d", computed_zorder=False)
+        _draw(ax, simulated, norm)
+        ax.add_collection3d(
+            Line3DCollection(np.vstack(edges), colors=OVERLAY_COLOR, linewidths=0.35, alpha=0.8, zorder=5)
+        )
+        _frame(ax, centre, half)
+        ax.view_init(**view)
+    fig.legend(
+        handles=[
+            Patch(
+                facecolor=PANEL_COLOR if norm is None else colormaps[COLORMAP](0.6), label=simulated["name"]
+            ),
+            Line2D([], [], color=OVERLAY_COLOR, linewidth=1.0, label=predicted["name"]),
+        ],
+        loc="lower center",
+        ncols=2,
+        fontsize=9,
+    )
+    if norm is not None:
+        colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=COLORMAP), ax=fig.axes, shrink=0.7, pad=0.06)
+        colorbar.set_label(value_label, fontsize=10)
+    fig.suptitle(f"{title}\n{note}" if note else title, fontsize=12)
+    fig.savefig(target, dpi=DPI)
+    return target
+
+
+def _edges(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The mesh's edges once each, as (k, 2, 3) segments."""
+    pairs = np.vstack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    pairs = np.unique(np.sort(pairs, axis=1), axis=0)
+    return vertices[pairs]
 
 
 def plot_pattern(
@@ -151,6 +221,44 @@ def plot_pattern(
     fig.tight_layout()
     fig.savefig(target, dpi=DPI)
     return target
+
+
+def draw_states_small(axes: Sequence[Axes], states: Sequence[dict[str, Any]], norm: Normalize | None) -> None:
+    """Each state (the dicts of :func:`plot_states`) drawn small into its 3D axes, at one shared scale and
+    view, with `norm` for their ``face_values`` (e.g. the stable-state pictures beside Fig. 3B).
+
+    Raises:
+        ValueError: on malformed meshes or values, or another number of axes than states.
+    """
+    if len(axes) != len(states):
+        raise ValueError(f"draw_states_small needs one axes per state, got {len(axes)} for {len(states)}")
+    checked = [_checked_state(state, i) for i, state in enumerate(states)]
+    half = max((_half_extent(state) for state in checked), default=1.0)
+    for ax, state in zip(axes, checked, strict=True):
+        _draw(ax, state, norm)
+        _frame(ax, _centre(state), half)
+        ax.set_title(state["name"], fontsize=8)
+        ax.tick_params(labelsize=5)
+        for axis in "xyz":
+            getattr(ax, f"set_{axis}label")("")
+
+
+def _draw(ax: Axes, state: dict[str, Any], norm: Normalize | None) -> None:
+    """A checked state's panel (coloured by its face values, else the panel colour) and handles (grey)."""
+    vertices, faces = state["panel"]
+    panel_rgb = (
+        PANEL_COLOR
+        if state["face_values"] is None or norm is None
+        else colormaps[COLORMAP](norm(state["face_values"]))[:, :3]
+    )
+    triangles = [vertices[faces]] + [v[f] for v, f in state["handles"]]
+    colors = [_shaded(vertices, faces, panel_rgb)] + [
+        _shaded(v, f, HANDLE_COLOR) for v, f in state["handles"]
+    ]
+    # One collection for panel and handles, so faces are depth-sorted against each other.
+    ax.add_collection3d(
+        Poly3DCollection(np.vstack(triangles), facecolors=np.vstack(colors), edgecolors="none")
+    )
 
 
 def _checked_state(state: dict[str, Any], index: int) -> dict[str, Any]:

@@ -1,0 +1,297 @@
+"""The tracked point of the top handle: its y–z trace (the paper's Fig. 3A) and (y, z, φ) (Fig. 3B).
+
+The tracked point is the centre of the top crease carried by the top handle, from the centre of the
+bottom crease (``track_y``, ``track_z`` [mm] of the rows). Inputs and conventions:
+:mod:`curvefold.viz.study_style`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle
+
+from curvefold.io._paths import output_path
+from curvefold.viz.states import draw_states_small
+from curvefold.viz.study_style import (
+    CATALOGUE_KEYS,
+    COLORMAP,
+    DIRECTION_STYLE,
+    ENERGY_LABEL,
+    LABEL_SIZE,
+    LEGEND_SIZE,
+    PHI_LABEL,
+    ROW_KEYS,
+    STABLE_KEYS,
+    SUFFIXES,
+    TICK_SIZE,
+    TITLE_SIZE,
+    Record,
+    branch_handles,
+    catalogue_curves,
+    checked,
+    colors_of,
+    column,
+    draw_curve,
+    mirror_note,
+    new_figure,
+    save,
+    stability_handles,
+    star_handle,
+    style_axes,
+    unstable,
+    value_range,
+)
+
+__all__ = ["plot_branches_3d", "plot_handle_trace"]
+
+_TRACK = ("track_y", "track_z")
+
+
+def plot_handle_trace(
+    path_png: str | os.PathLike[str],
+    rows: Sequence[Record],
+    title: str = "",
+    *,
+    radius: float,
+    branch_rows: Sequence[Record] = (),
+    stable_states: Sequence[Record] = (),
+) -> Path:
+    """The tracked point's y–z trace, coloured by total energy, with the circle it follows (Fig. 3A).
+
+    Path points (loading circles, unloading triangles, joined in path order by a thin grey line) and, when
+    given, catalogue points (small squares) share one energy colour bar; the circle of `radius` [mm]
+    (2g on the paper's sample) about the origin (the bottom crease's centre) is drawn dashed, the stable
+    states (with ``track_y``, ``track_z``) are stars. Equal aspect, so the trace has its true shape.
+
+    Returns:
+        The written path.
+
+    Raises:
+        ValueError: on a bad path, no rows, a missing key (named), an unknown direction or a radius that
+            is not a positive finite number.
+    """
+    target = output_path(path_png, SUFFIXES)
+    if (
+        isinstance(radius, bool)
+        or not isinstance(radius, int | float)
+        or not (math.isfinite(radius) and radius > 0)
+    ):
+        raise ValueError(f"radius must be a positive finite number [mm], got {radius!r}")
+    rows = checked(rows, "rows", ("direction", *_TRACK, "energy"), needed=True)
+    branch_rows = checked(branch_rows, "branch_rows", (*_TRACK, "energy"))
+    stable_states = checked(stable_states, "stable_states", (*STABLE_KEYS, *_TRACK))
+    y, z, energy = (column(rows, k) for k in (*_TRACK, "energy"))
+    norm = Normalize(*value_range(np.concatenate([energy, column(branch_rows, "energy")])))
+
+    fig, ax = new_figure((7.5, 6.5))
+    ax.add_patch(
+        Circle((0.0, 0.0), radius, fill=False, color="black", linestyle="--", linewidth=1.0, zorder=0.5)
+    )
+    ax.plot(0.0, 0.0, "k+", markersize=10)
+    handles = [
+        Line2D(
+            [], [], color="black", linestyle="--", linewidth=1.0, label=f"circle of radius {radius:.3g} mm"
+        )
+    ]
+    if branch_rows:
+        ax.scatter(
+            column(branch_rows, "track_y"),
+            column(branch_rows, "track_z"),
+            c=column(branch_rows, "energy"),
+            cmap=COLORMAP,
+            norm=norm,
+            marker="s",
+            s=12,
+            linewidths=0,
+            zorder=2,
+        )
+        handles.append(Line2D([], [], marker="s", color="0.5", linestyle="none", label="branch catalogue"))
+    ax.plot(y, z, color="0.6", linewidth=0.9, zorder=1)
+    for direction, style in DIRECTION_STYLE.items():
+        mask = np.array([row["direction"] == direction for row in rows])
+        if mask.any():
+            ax.scatter(
+                y[mask],
+                z[mask],
+                c=energy[mask],
+                cmap=COLORMAP,
+                norm=norm,
+                marker=style["marker"],
+                s=36,
+                edgecolors="black",
+                linewidths=0.4,
+                zorder=3,
+            )
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    marker=style["marker"],
+                    color="0.5",
+                    markeredgecolor="black",
+                    linestyle="none",
+                    label=f"physical path, {style['label']}",
+                )
+            )
+    for state in stable_states:
+        ax.plot(
+            float(state["track_y"]),
+            float(state["track_z"]),
+            marker="*",
+            markersize=18,
+            color="white",
+            markeredgecolor="black",
+            linestyle="none",
+            zorder=6,
+        )
+        ax.annotate(
+            f"{state['branch']}: φ* = {float(state['phi_deg']):.1f}°",
+            (float(state["track_y"]), float(state["track_z"])),
+            xytext=(9, 6),
+            textcoords="offset points",
+            fontsize=LEGEND_SIZE,
+            zorder=7,
+        )
+    if stable_states:
+        handles.append(star_handle())
+    ax.annotate(
+        "start",
+        (y[0], z[0]),
+        xytext=(8, -14),
+        textcoords="offset points",
+        fontsize=LEGEND_SIZE,
+        arrowprops={"arrowstyle": "-", "color": "0.3", "linewidth": 0.8},
+    )
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.update_datalim([(-radius, -radius), (radius, radius)])
+    ax.autoscale_view()
+    style_axes(ax, "y [mm]", "z [mm]", title)
+    ax.legend(handles=handles, fontsize=LEGEND_SIZE, loc="best")
+    colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=COLORMAP), ax=ax, shrink=0.85)
+    colorbar.set_label(f"total {ENERGY_LABEL}", fontsize=LABEL_SIZE)
+    colorbar.ax.tick_params(labelsize=TICK_SIZE)
+    return save(fig, target)
+
+
+def plot_branches_3d(
+    path_png: str | os.PathLike[str],
+    rows: Sequence[Record],
+    stable_states: Sequence[Record] = (),
+    title: str = "",
+    *,
+    branch_rows: Sequence[Record] = (),
+    shapes: Sequence[dict[str, Any]] = (),
+    value_label: str = "energy density [N·mm/mm²]",
+) -> Path:
+    """The branches in (y, z, φ) of the tracked point, the stable states starred and pictured (Fig. 3B).
+
+    Each catalogue curve (``branch_rows``) is a line coloured by branch name (stable solid, unstable
+    dashed and lighter); the physical path is a thin black dotted line over them with its points coloured
+    by branch. A stable state is placed at its own ``track_y``, ``track_z`` when it has them, else at
+    the path row of its branch nearest in angle. `shapes` (dicts as in
+    :func:`curvefold.viz.states.plot_states`, e.g. the stable states' panels coloured by energy density)
+    are drawn small in a row under the plot, with one colour bar.
+
+    Returns:
+        The written path.
+
+    Raises:
+        ValueError: on a bad path, no rows, a missing key (named), an unknown direction, or malformed
+            shapes.
+    """
+    target = output_path(path_png, SUFFIXES)
+    rows = checked(rows, "rows", (*ROW_KEYS, *_TRACK), needed=True)
+    stable_states = checked(stable_states, "stable_states", STABLE_KEYS)
+    branch_rows = checked(branch_rows, "branch_rows", (*CATALOGUE_KEYS, *_TRACK))
+    colors = colors_of(
+        [r["branch"] for r in rows],
+        [r["fold_state"] for r in branch_rows],
+        [s["branch"] for s in stable_states],
+    )
+    phi, y, z = column(rows, "phi_deg"), column(rows, "track_y"), column(rows, "track_z")
+
+    shapes = list(shapes)
+    fig = Figure(figsize=(max(9.0, 2.2 * len(shapes)), 9.5 if shapes else 7.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    grid = fig.add_gridspec(2 if shapes else 1, max(len(shapes), 1), height_ratios=[3, 1] if shapes else [1])
+    ax = fig.add_subplot(grid[0, :], projection="3d")
+    for index in catalogue_curves(branch_rows):
+        points = np.column_stack([column([branch_rows[i] for i in index], k) for k in (*_TRACK, "phi_deg")])
+        draw_curve(
+            ax,
+            points,
+            [branch_rows[i]["fold_state"] for i in index],
+            [unstable(branch_rows[i]) for i in index],
+            colors,
+        )
+    ax.plot(y, z, phi, color="black", linestyle=":", linewidth=1.0, zorder=4)
+    ax.scatter(y, z, phi, c=[colors[r["branch"]] for r in rows], s=9, depthshade=False, zorder=4)
+    if stable_states:
+        points = np.array([_stable_position(state, rows, y, z, phi) for state in stable_states])
+        ax.scatter(
+            *points.T,
+            marker="*",
+            s=320,
+            c=[colors[s["branch"]] for s in stable_states],
+            edgecolors="black",
+            linewidths=0.8,
+            depthshade=False,
+            zorder=10,
+        )
+        for (sy, sz, sphi), state in zip(points, stable_states, strict=True):
+            ax.text(sy, sz, sphi, f"  {state['branch']}: φ* = {sphi:.1f}°", fontsize=LEGEND_SIZE, zorder=11)
+    ax.set_xlabel("y [mm]", fontsize=LABEL_SIZE, labelpad=8)
+    ax.set_ylabel("z [mm]", fontsize=LABEL_SIZE, labelpad=8)
+    ax.set_zlabel(PHI_LABEL, fontsize=LABEL_SIZE, labelpad=8)
+    ax.tick_params(labelsize=TICK_SIZE - 1)
+    ax.view_init(elev=22.0, azim=-55.0)
+    if title:
+        ax.set_title(title, fontsize=TITLE_SIZE)
+    styles = [
+        *stability_handles(),
+        Line2D([], [], color="black", linestyle=":", marker="o", markersize=3, label="physical path"),
+    ]
+    if stable_states:
+        styles.append(star_handle())
+    branch_legend = ax.legend(
+        handles=branch_handles(colors) + mirror_note(colors),
+        title="branch",
+        fontsize=LEGEND_SIZE,
+        title_fontsize=LEGEND_SIZE,
+        loc="upper left",
+        bbox_to_anchor=(0.0, 1.0),
+    )
+    ax.add_artist(branch_legend)
+    ax.legend(handles=styles, fontsize=LEGEND_SIZE, loc="upper right", bbox_to_anchor=(1.0, 1.0))
+    if shapes:
+        values = [np.asarray(s["face_values"], float) for s in shapes if s.get("face_values") is not None]
+        norm = Normalize(*value_range(np.concatenate(values))) if values else None
+        axes = [fig.add_subplot(grid[1, i], projection="3d") for i in range(len(shapes))]
+        draw_states_small(axes, shapes, norm)
+        if norm is not None:
+            colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=COLORMAP), ax=axes, shrink=0.8)
+            colorbar.set_label(value_label, fontsize=LEGEND_SIZE)
+    return save(fig, target)
+
+
+def _stable_position(
+    state: Record, rows: Sequence[Record], y: np.ndarray, z: np.ndarray, phi: np.ndarray
+) -> tuple[float, float, float]:
+    sphi = float(state["phi_deg"])
+    if "track_y" in state and "track_z" in state:
+        return float(state["track_y"]), float(state["track_z"]), sphi
+    same = np.array([row["branch"] == str(state["branch"]) for row in rows])
+    candidates = np.flatnonzero(same) if same.any() else np.arange(len(rows))
+    best = candidates[np.argmin(np.nan_to_num(np.abs(phi[candidates] - sphi), nan=np.inf))]
+    return float(y[best]), float(z[best]), sphi
