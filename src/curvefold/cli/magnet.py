@@ -1,0 +1,303 @@
+"""`curvefold magnet`: magnetic actuation of a design (the critical field), or of several robots (the
+field windows of selective actuation)."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from curvefold.cli._common import (
+    ApexOpt,
+    ArcsOpt,
+    EOpt,
+    GOpt,
+    MeshOpt,
+    NuOpt,
+    ROpt,
+    S0Opt,
+    ThetaOpt,
+    TOpt,
+    WidthOpt,
+    _check_finite,
+    _design_parameters,
+    _fail,
+    _progress,
+    _run_fail,
+    app,
+    console,
+)
+
+# the magnet command's outputs, beside config.toml, checkpoint.jsonl and manifest.json
+PATH_CSV, WINDOW_CSV = "magnet_path.csv", "magnet_window.csv"
+ROTATION_PNG, WINDOW_PNG = "magnet_rotation.png", "magnet_window.png"
+
+
+@app.command()
+def magnet(
+    preset: Annotated[str, typer.Argument(help="Preset design (reference, long-hinge, cone-hinge).")] = (
+        "reference"
+    ),
+    moment: Annotated[
+        float, typer.Option(help="Magnet moment |m| on each handle \\[A·m²] (a 5×2 mm NdFeB disc: ≈ 0.04).")
+    ] = 0.05,
+    field_direction: Annotated[
+        str,
+        typer.Option(help="Field direction in the design's frame: x, y, z (signed) or 'a,b,c'."),
+    ] = "y",
+    magnet_direction: Annotated[
+        str | None,
+        typer.Option(
+            help="Top magnet's direction (x, y, z or 'a,b,c'); default: normal to the field and the hinge "
+            "axis, turned to fold the hinge. The bottom magnet is its opposite.",
+            show_default=False,
+        ),
+    ] = None,
+    field_max: Annotated[
+        float | None,
+        typer.Option(
+            help="Largest field of the ramp \\[mT]; default: the field that would turn the handle by 5° if "
+            "it responded linearly (the ramp goes on, by that much at a time, up to 4× it, until it snaps).",
+            show_default=False,
+        ),
+    ] = None,
+    steps: Annotated[int, typer.Option(help="Largest field step: field-max / steps.")] = 40,
+    window: Annotated[
+        bool,
+        typer.Option(
+            "--window/--no-window",
+            help="Selective actuation: three robots of the --window-theta values, their critical fields and "
+            "the field windows that actuate only the first, the first two, all three.",
+        ),
+    ] = False,
+    window_theta: Annotated[
+        str,
+        typer.Option(help="θ of the robots of --window \\[deg], comma-separated (barrier rises as θ falls)."),
+    ] = "70,65,60",
+    R: ROpt = None,
+    theta: ThetaOpt = None,
+    s0: S0Opt = None,
+    g: GOpt = None,
+    t: TOpt = None,
+    handle_width: WidthOpt = None,
+    E: EOpt = None,
+    nu: NuOpt = None,
+    mesh_size: MeshOpt = None,
+    n_arcs: ArcsOpt = None,
+    apex_depth: ApexOpt = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Results folder (default: results/magnet-<preset>).")
+    ] = None,
+) -> None:
+    """Ramp a uniform field on two opposite magnets on the handles until the hinge snaps: the critical field.
+
+    The bottom handle is held (its magnet's torque goes into the support), the top handle turns freely
+    under its magnet's torque m × B; the field is ramped by arclength continuation to the limit point, the
+    snap is followed, the field is taken away and the state the robot rests in, its net moment and the
+    shift of its feet's normal forces under a field along them are reported. Writes summary.json,
+    magnet_path.csv (or magnet_window.csv), magnet_rotation.png (or magnet_window.png), config.toml and
+    manifest.json. Default mesh 2.25 mm (as `run`); --mesh-size 3 for a quick look.
+    """
+    from curvefold.designs.presets import PRESETS, DesignParameterError
+    from curvefold.mechanics import NewtonDidNotConverge
+    from curvefold.mechanics.minimize import MinimizationDidNotConverge
+    from curvefold.studies import magnets
+    from curvefold.studies.run import RUN_MESH_MM
+
+    for name, value in (("moment", moment), ("field_max", field_max)):
+        _check_finite(name, value)
+        if value is not None and not value > 0:
+            _fail(f"--{name.replace('_', '-')} = {value:g} is out of range: it must be > 0")
+    if steps < 2:
+        _fail(f"--steps = {steps} is out of range: it must be ≥ 2")
+    try:
+        direction = magnets.parse_direction(field_direction, "--field-direction")
+        top_direction = (
+            None
+            if magnet_direction is None
+            else magnets.parse_direction(magnet_direction, "--magnet-direction")
+        )
+    except ValueError as err:
+        _run_fail(str(err))
+    parameters = {"mesh_size": RUN_MESH_MM, **_design_parameters(preset, locals())}
+    thetas: list[float] = []
+    if window:
+        if theta is not None:
+            _fail("--theta does not apply with --window (give the robots' θ with --window-theta)")
+        try:
+            thetas = [float(v) for v in window_theta.split(",")]
+        except ValueError:
+            _fail(f"--window-theta must be numbers separated by commas [deg], got {window_theta!r}")
+        if len(thetas) < 2 or not all(math.isfinite(v) for v in thetas):
+            _fail(f"--window-theta must hold at least two finite angles [deg], got {window_theta!r}")
+    options = {
+        "preset": preset,
+        "design": parameters,
+        "moment": moment,
+        "field_direction": direction.tolist(),
+        "magnet_direction": None if top_direction is None else top_direction.tolist(),
+        "field_max_mT": field_max,
+        "steps": steps,
+        "window_theta": thetas,
+    }
+    folder = out if out is not None else Path("results") / f"magnet-{preset}"
+    from curvefold import __version__
+    from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
+    from curvefold.studies.results_folder import ResultsFolder
+
+    key = hashlib.sha256((json.dumps(options, sort_keys=True) + __version__).encode()).hexdigest()[:16]
+    results = ResultsFolder(folder)
+    checkpoint = Checkpoint(folder / CHECKPOINT_NAME, key)
+    try:
+        plan = results.inspect(checkpoint)
+    except ValueError as err:
+        _run_fail(str(err))
+
+    def robot(theta_deg: float | None, b_max: float) -> magnets.MagnetHinge:
+        design_parameters = dict(parameters) if theta_deg is None else {**parameters, "theta": theta_deg}
+        top = None
+        if top_direction is not None:
+            top = magnets.Magnet(tuple(moment * top_direction))
+        return magnets.build_magnet_hinge(
+            PRESETS[preset](**design_parameters), direction, b_max, moment=moment, top=top
+        )
+
+    started = time.perf_counter()
+    try:
+        robots = [robot(th, 1000.0) for th in (thetas or [None])]
+        # the linear scale of each robot sets B_max (the couple is linear in the field: rebuild at it)
+        b_max = field_max or max(magnets.linear_field_estimate_mt(r) for r in robots)
+        robots = [robot(th, b_max) for th in (thetas or [None])]
+    except (ValueError, DesignParameterError) as err:
+        _run_fail(str(err))
+    try:
+        results.prepare(
+            plan, checkpoint, _toml(options), {"curvefold_version": __version__, "options": options}
+        )
+    except ValueError as err:
+        _run_fail(str(err))
+    summary: dict = {
+        "curvefold_version": __version__,
+        "written_by": "curvefold magnet",
+        "options": options,
+        "field_max_mT": b_max,
+        "model": "bottom handle held, top handle free (rotation and the translations normal to the hinge "
+        "axis); the top magnet as an exact couple of dead forces, the bottom magnet's torque reacted",
+    }
+    with _progress() as progress:
+        task = progress.add_task(f"magnet {preset}", total=None, info="")
+
+        def on_point(p, label: str = "") -> None:
+            progress.update(
+                task,
+                info=f"{label} B = {p.field_mt:9.2f} mT  φ = {math.degrees(p.phi):6.2f}°  branch {p.branch}",
+            )
+
+        try:
+            if window:
+                labelled = [(f"θ = {th:g}°", r) for th, r in zip(thetas, robots, strict=True)]
+                found = magnets.selective_window(labelled, steps, on_point=lambda k, p: on_point(p, k))
+            else:
+                ramp = magnets.field_ramp(robots[0], steps, on_point=on_point, until_actuated=3)
+        except (NewtonDidNotConverge, MinimizationDidNotConverge, magnets.RampFailed) as err:
+            _run_fail(f"the solver did not converge; nothing was written beside config.toml.\n{err}")
+    from curvefold.viz.magnet_figures import plot_actuation_window, plot_rotation_vs_field
+
+    partial = results.partial_folder(plan)
+    if window:
+        summary["window"] = found.summary()
+        rows = [
+            {"robot": k, **p.row()} for k, r in zip(found.labels, found.ramps, strict=True) for p in r.points
+        ]
+        _write_csv(partial / WINDOW_CSV, rows)
+        plot_actuation_window(
+            [
+                {
+                    "label": k,
+                    "rows": [p.row() for p in r.points],
+                    "snaps": [s.record() for s in r.snaps],
+                    "critical_field_mT": r.critical_field_mt,
+                }
+                for k, r in zip(found.labels, found.ramps, strict=True)
+            ],
+            summary["window"]["windows"],
+            partial / WINDOW_PNG,
+        )
+    else:
+        summary["ramp"] = ramp.summary()
+        if ramp.released is not None:
+            summary["crawling"] = {
+                "note": "the robot at rest after the field is off, standing on the ends of its creases; "
+                "dN_per_mT: change of each foot's normal force per mT of field along the foot line",
+                "released": magnets.crawling_bias(robots[0], ramp.released.state).record(),
+                "designed": magnets.crawling_bias(robots[0], ramp.points[0].state).record(),
+            }
+        rows = [p.row() for p in ramp.points]
+        _write_csv(partial / PATH_CSV, rows)
+        plot_rotation_vs_field(
+            rows, summary["ramp"], partial / ROTATION_PNG, f"{preset}: |m| = {moment:g} A·m²"
+        )
+    summary["mesh"] = {"target_edge_mm": parameters["mesh_size"], "unknowns": robots[0].model.n_unknowns}
+    summary["wall_time_s"] = time.perf_counter() - started
+    (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False, default=float))
+    results.publish(plan)
+    _report(summary, window, folder)
+
+
+def _report(summary: dict, window: bool, folder: Path) -> None:
+    moment = summary["options"]["moment"]
+    if window:
+        for r in summary["window"]["robots"]:
+            b = r["critical_field_mT"]
+            text = f"{b:.5g} mT" if b is not None else f"not actuated up to {summary['field_max_mT']:.4g} mT"
+            console.print(f"robot {r['label']}: critical field {text}")
+        for w in summary["window"]["windows"]:
+            hi = f"{w['high_mT']:.5g} mT" if w["high_mT"] is not None else "∞"
+            console.print(f"  B in [{w['low_mT']:.5g} mT, {hi}) actuates {w['actuated']} robot(s)")
+        if not summary["window"]["ordered"]:
+            console.print("the critical fields do not rise in the order the robots were given")
+    else:
+        ramp = summary["ramp"]
+        if ramp["actuated"]:
+            console.print(
+                f"critical field B_c = {ramp['critical_field_mT']:.5g} mT for |m| = {moment:g} A·m² "
+                f"(torque {ramp['critical_torque']:.4g} N·mm at φ = {ramp['critical_phi_deg']:.2f}°)"
+            )
+        else:
+            console.print(
+                "not actuated: the robot stays on its designed branch up to "
+                f"B = {ramp['field_max_mT']:.4g} mT (|m| = {moment:g} A·m²)"
+            )
+        released = ramp.get("released")
+        if released is not None:
+            console.print(
+                f"with the field off it rests at φ = {released['phi_deg']:.2f}° (branch {released['branch']}"
+                f"{'' if released['stable'] else ', UNSTABLE'}), net moment "
+                f"{released['net_moment_strength']:.4g} A·m², magnets "
+                f"{released['angle_between_magnets_deg']:.1f}° apart"
+            )
+    console.print(f"results in [bold]{folder}[/]")
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _toml(options: dict) -> str:
+    """The options as TOML (a record of the run: `curvefold magnet` takes them on its command line)."""
+    lines = ["# curvefold magnet: the options of this run"]
+    for k, v in options.items():
+        if k != "design" and v is not None:
+            lines.append(f"{k} = {json.dumps(v)}")
+    lines.append("\n[design]")
+    lines += [f"{k} = {json.dumps(v)}" for k, v in options["design"].items()]
+    return "\n".join(lines) + "\n"

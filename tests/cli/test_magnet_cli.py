@@ -1,0 +1,74 @@
+"""`curvefold magnet` from the command line: a coarse ramp to the critical field, and clear errors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from curvefold.cli import app
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def coarse(tmp_path_factory):
+    out = tmp_path_factory.mktemp("magnet") / "results"
+    args = ["magnet", "reference", "--mesh-size", "6", "--steps", "10", "--moment", "0.1", "--out", str(out)]
+    return out, runner.invoke(app, args)
+
+
+def test_magnet_prints_the_critical_field_and_writes_the_folder(coarse):
+    out, result = coarse
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    ramp = summary["ramp"]
+    assert ramp["actuated"] and ramp["moment_strength"] == 0.1
+    assert f"critical field B_c = {ramp['critical_field_mT']:.5g} mT" in result.output.replace("\n", " ")
+    # the torque at the snap is |m| B_c ĝ, ĝ ≤ 1 (a magnet perpendicular to the field)
+    assert ramp["critical_torque"] <= 1000 * 0.1 * ramp["critical_field_mT"] * 1e-3 * (1 + 1e-12)
+    assert ramp["released"]["stable"] and ramp["released"]["branch"] != "0"
+    for name in ("magnet_path.csv", "magnet_rotation.png", "config.toml", "manifest.json"):
+        assert (out / name).is_file(), name
+    assert "magnet_path.csv" in json.loads((out / "manifest.json").read_text())["files"]
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (["--moment", "0"], "--moment"),
+        (["--moment", "nan"], "--moment"),
+        (["--field-max", "-3"], "--field-max"),
+        (["--field-direction", "sideways"], "--field-direction"),
+        (["--field-direction", "x"], "field_direction"),  # along the hinge axis: no perpendicular magnet
+        (["--magnet-direction", "0,0,0"], "--magnet-direction"),
+        (["--steps", "1"], "--steps"),
+        (["--window", "--window-theta", "70,abc"], "--window-theta"),
+        (["--apex-depth", "3"], "--apex-depth"),  # an option of another preset
+    ],
+)
+def test_magnet_rejects_bad_options(tmp_path, args, option):
+    out = tmp_path / "never"
+    result = runner.invoke(app, ["magnet", "reference", "--mesh-size", "6", *args, "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert option in result.output and "Traceback" not in result.output
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_magnet_window_of_two_robots(tmp_path):
+    """--window: each robot's critical field, the windows between them, the figure and the table."""
+    out = tmp_path / "window"
+    args = ["magnet", "--window", "--window-theta", "70,60", "--mesh-size", "6", "--steps", "10"]
+    result = runner.invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    window = json.loads((out / "summary.json").read_text())["window"]
+    low, high = (r["critical_field_mT"] for r in window["robots"])
+    assert window["ordered"] and low < high
+    assert window["windows"] == [
+        {"actuated": 1, "low_mT": low, "high_mT": high},
+        {"actuated": 2, "low_mT": high, "high_mT": None},
+    ]
+    assert "actuates 1 robot" in result.output
+    assert (out / "magnet_window.png").is_file() and (out / "magnet_window.csv").is_file()
