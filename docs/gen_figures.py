@@ -121,6 +121,88 @@ def strip(path: Path = FIGURES / "gen_strip.png") -> None:
     print(f"wrote {path}")
 
 
+def _periods_table(build, name: str, counts: list[int], path: Path) -> None:
+    """Barrier against the number of periods, 3 mm mesh, `curvefold run --quick` steps."""
+    from curvefold.studies.generalisations import hinge_transition
+
+    print(f"{name}: 3 mm mesh, 4° steps (the --quick path), φ driven 0 → 110° → 0")
+    print(
+        " n  vertices  stable states φ* [deg] (branch)        folded φ_rest [deg]  barrier [N·mm]  "
+        "reverse [N·mm]  time [s]"
+    )
+    rows = []
+    for n in counts:
+        r = hinge_transition(build(n_arcs=n, mesh_size=3.0))
+        states = ", ".join(f"{s['phi_deg']:.1f} ({s['branch']})" for s in r["stable_states"])
+        rest = r["folded_state"]["phi_rest_deg"]
+        fmt = lambda x: "—" if x is None else f"{x:.2f}"  # noqa: E731
+        print(
+            f"{n:2}  {r['vertices']:8}  0.0 (0), {states:32}  {fmt(rest):>19}  {fmt(r['barrier']):>14}  "
+            f"{fmt(r['reverse_barrier']):>14}  {r['wall_time_s']:8.0f}",
+            flush=True,
+        )
+        rows.append((n, r["barrier"], r["reverse_barrier"]))
+    fig = Figure(figsize=(5, 4))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    r = np.array([(n, np.nan if b is None else b, np.nan if c is None else c) for n, b, c in rows], float)
+    ax.plot(r[:, 0], r[:, 1], "o-", label="designed → folded")
+    ax.plot(r[:, 0], r[:, 2], "s--", label="folded → designed")
+    ax.set_xlabel("number of periods (joined arcs)")
+    ax.set_ylabel("energy barrier along the path (N·mm)")
+    ax.set_title(f"{name}, 3 mm mesh")
+    ax.set_xticks(r[:, 0])
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+
+
+def periods(path: Path = FIGURES / "gen_long_hinge_periods.png") -> None:
+    """Fig. 5A: the long hinge's barrier against its number of periods."""
+    from curvefold.designs.presets import long_hinge
+
+    _periods_table(long_hinge, "long-hinge", [1, 2, 3, 4], path)
+
+
+def cones(path: Path = FIGURES / "gen_periodic_cones.png") -> None:
+    """Fig. 5B: periodically joined cones, barrier against the number of periods."""
+    from curvefold.designs.presets import periodic_cones
+
+    _periods_table(periodic_cones, "periodic-cones", [1, 2, 3], path)
+
+
+def sheet(path: Path = FIGURES / "gen_sheet.png") -> None:
+    """Fig. 5C: a sheet with three hinges (θ = 50°, 50°, 65°) and its 2³ candidate configurations."""
+    from curvefold.designs.sheet import chain_sheet, summary_table
+
+    thetas = [50.0, 50.0, 65.0]
+    sh = chain_sheet(thetas, spacing=60.0)
+    rows = summary_table(sh)
+    print(f"chain sheet θ = {thetas}, spacing 60 mm, R = 55, s0 = 30, g = 6, t = 0.5 mm")
+    print(" configuration  feasible  end rotation [deg]  reasons")
+    for r in rows:
+        rot = "—" if r["end_rotation_deg"] is None else f"{r['end_rotation_deg']:.1f}"
+        print(f" {r['configuration']:13}  {r['feasible']!s:8}  {rot:>18}  {'; '.join(r['reasons'])[:160]}")
+    fig = Figure(figsize=(14, 6.5))
+    FigureCanvasAgg(fig)
+    for k, c in enumerate(sh.configurations(), start=1):
+        ax = fig.add_subplot(2, 4, k)
+        for name, (pts, _) in sh.placed_parts(c).items():
+            ax.scatter(pts[:, 1], pts[:, 2], s=0.5, c="tab:blue" if "panel" in name else "0.4")
+        ax.set_aspect("equal")
+        verdict = "feasible" if c.feasible else "collides"
+        ax.set_title(f"{c.label}: {verdict}", color="k" if c.feasible else "tab:red", fontsize=10)
+        ax.set_xlabel("y (mm)")
+        ax.set_ylabel("z (mm)")
+    fig.suptitle(
+        "three hinges (θ = 50°, 50°, 65°) on one sheet, D = designed, F = folded; side view, panels blue"
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    print(f"wrote {path}")
+
+
 if __name__ == "__main__":
     for name in sys.argv[1:] or ["nonplanar"]:
         globals()[name]()

@@ -1,5 +1,9 @@
 """Simulations of the paper's generalisations (Fig. 5) beyond the two-handle hinge study.
 
+* :func:`hinge_transition`: the two-handle hinge driven from its designed state to φ_max and back (the
+  physical path of :func:`curvefold.studies.physical_path.physical_path`, the stable states of the
+  released handle as `curvefold run` finds them), the folded state relaxed from the stretch-free
+  prediction, and the energy barrier between the two stretch-free states along the path.
 * :func:`relax_one_handle`: a stretch-free state of a shell held by its bottom handle alone (the top
   crease a free edge), relaxed by the thin-shell model. A non-planar fixed crease (Fig. 5E) carries the
   top crease off its designed shape in the folded state, so only the one-handle shell is bistable; the
@@ -10,6 +14,8 @@
 from __future__ import annotations
 
 import dataclasses
+import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,8 +23,80 @@ import numpy as np
 from curvefold.designs.design import Design
 from curvefold.mechanics import Material, Model, Shell
 from curvefold.mechanics.minimize import minimize
+from curvefold.studies.folded_state import folded_rest_state
+from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.physical_path import physical_path
+from curvefold.studies.run import _row, _stable_states, distinct_stable_states
 
-__all__ = ["OneHandleState", "relax_one_handle"]
+__all__ = ["OneHandleState", "hinge_transition", "relax_one_handle"]
+
+
+def hinge_transition(
+    design: Design, phi_max_deg: float = 110.0, max_step_deg: float = 4.0, phi_tol_deg: float = 0.1
+) -> dict:
+    """Drive the top handle of `design` from 0 to `phi_max_deg` and back; its stable states and barrier.
+
+    The path, the stable states (M = 0, dM/dφ > 0: the released handle rests there) and their merging
+    are those of `curvefold run` (:mod:`curvefold.studies.run`); the defaults are its --quick steps.
+
+    Returns:
+        ``stable_states`` (each: branch, phi_deg, energy, stretching, bending [N·mm], found_on), the
+        ``folded_state`` relaxed from the stretch-free prediction (phi_stretch_free_deg, phi_rest_deg,
+        energy, branch), ``barrier`` [N·mm]: the highest energy on the loading path before it lands on
+        the folded state's branch, above the designed state's (None if it never lands there within
+        φ_max), ``reverse_barrier`` [N·mm]: the highest energy on the unloading path while it stays on
+        that branch, above the relaxed folded state's (None if unloading never leaves it), the
+        ``jumps`` (direction, from/to branch, phi_from_deg, energy_before), mesh vertices and wall time.
+    """
+    started = time.perf_counter()
+    hinge = build_hinge_model(design, phi_max_deg=phi_max_deg)
+    path = physical_path(hinge, [phi_max_deg, 0.0], phi_tol_deg=phi_tol_deg, max_step_deg=max_step_deg)
+    rows = [_row(hinge, p) for p in path.points]
+    stable = distinct_stable_states(_stable_states(rows))
+    folded = folded_rest_state(design)
+    branch = folded.branch
+    loading = [r for r in rows if r["direction"] == "load"]
+    landed = next((i for i, r in enumerate(loading) if r["branch"] == branch), None)
+    barrier = None if landed is None else max(r["energy"] for r in loading[:landed]) - loading[0]["energy"]
+    unloading = [r for r in rows if r["direction"] == "unload"]
+    left = next(
+        (
+            j
+            for j in path.jumps
+            if j.direction == "unload" and j.from_branch == branch and j.to_branch != branch
+        ),
+        None,
+    )
+    reverse = None
+    if left is not None and folded.energy is not None:
+        on_branch = [r["energy"] for r in unloading if r["branch"] == branch]
+        reverse = max([*on_branch, left.energy_before]) - folded.energy
+    return {
+        "stable_states": [
+            {k: s[k] for k in ("branch", "phi_deg", "energy", "stretching", "bending", "found_on")}
+            for s in stable
+        ],
+        "folded_state": {
+            "phi_stretch_free_deg": folded.phi_stretch_free_deg,
+            "phi_rest_deg": folded.phi_rest_deg,
+            "energy": folded.energy,
+            "branch": branch,
+        },
+        "barrier": barrier,
+        "reverse_barrier": reverse,
+        "jumps": [
+            {
+                "direction": j.direction,
+                "from_branch": j.from_branch,
+                "to_branch": j.to_branch,
+                "phi_from_deg": math.degrees(j.phi_from),
+                "energy_before": j.energy_before,
+            }
+            for j in path.jumps
+        ],
+        "vertices": int(hinge.model.shell.n_vertices),
+        "wall_time_s": time.perf_counter() - started,
+    }
 
 
 @dataclass(frozen=True)
