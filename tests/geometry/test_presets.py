@@ -9,19 +9,24 @@ import shapely
 from curvefold.designs.presets import (
     PRESETS,
     DesignParameterError,
+    bench,
     bump_crease,
     cone_hinge,
+    flip_switch,
     long_hinge,
     periodic_cones,
+    push_switch,
     reference,
+    snap_box,
 )
 
 TAGS = {"bottom_crease", "top_crease", "free_edge_start", "free_edge_end"}
 
 
-# the two-handle hinges with planar creases; the bump-crease shell (a non-planar fixed crease, bistable
-# with its bottom handle alone) has its own tests in test_nonplanar_preset.py
-HINGES = sorted(set(PRESETS) - {"bump-crease"})
+# the two-handle hinges with planar creases at the reference's dimensions; the bump-crease shell (a
+# non-planar fixed crease, bistable with its bottom handle alone) and the application presets at other
+# scales have their own tests (test_nonplanar_preset.py, test_application_presets.py)
+HINGES = ["cone-hinge", "long-hinge", "periodic-cones", "reference"]
 
 
 @pytest.fixture(scope="module", params=HINGES)
@@ -37,6 +42,10 @@ def test_presets_registry():
         "cone-hinge": cone_hinge,
         "bump-crease": bump_crease,
         "periodic-cones": periodic_cones,
+        "flip-switch": flip_switch,
+        "push-switch": push_switch,
+        "snap-box": snap_box,
+        "bench": bench,
     }
 
 

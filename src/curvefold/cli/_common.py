@@ -18,7 +18,17 @@ app = typer.Typer(
 console = Console()
 err_console = Console(stderr=True)
 
-PRESET_NAMES = ("reference", "long-hinge", "cone-hinge", "bump-crease", "periodic-cones")
+PRESET_NAMES = (
+    "reference",
+    "long-hinge",
+    "cone-hinge",
+    "bump-crease",
+    "periodic-cones",
+    "flip-switch",
+    "push-switch",
+    "snap-box",
+    "bench",
+)
 
 # design options, shared by `design` and `run`
 PresetArg = Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")]

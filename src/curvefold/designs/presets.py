@@ -30,12 +30,16 @@ from curvefold.geometry.surfaces import DevelopableSurface, GeneralizedCone, Gen
 __all__ = [
     "PRESETS",
     "DesignParameterError",
+    "bench",
     "bump_crease",
     "bumped_crease",
     "cone_hinge",
+    "flip_switch",
     "long_hinge",
     "periodic_cones",
+    "push_switch",
     "reference",
+    "snap_box",
 ]
 
 
@@ -183,6 +187,81 @@ def periodic_cones(
     return _butterfly(GeneralizedCone(directrix, (float(ends[:, 0].mean()), 0.0, -apex_depth)), params)
 
 
+def flip_switch(
+    R: float = 20.0,
+    theta: float = 62.5,
+    s0: float = 10.0,
+    g: float = 3.0,
+    t: float = 0.3,
+    handle_width: float = 8.0,
+    E: float = 1500.0,
+    nu: float = 0.4,
+    mesh_size: float = 1.0,
+) -> Design:
+    """A flip switch (Fig. 5F, top): a centimetre butterfly whose lever swings by 2·(180° − 2θ) = 110°
+    between on and off; a 0.3 mm polypropylene sheet (living-hinge material)."""
+    params = {"preset": "flip-switch", **locals()}
+    _check_common(params)
+    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+
+
+def push_switch(
+    R: float = 20.0,
+    theta: float = 70.0,
+    s0: float = 12.0,
+    g: float = 3.0,
+    t: float = 0.3,
+    handle_width: float = 8.0,
+    E: float = 1500.0,
+    nu: float = 0.4,
+    mesh_size: float = 1.0,
+) -> Design:
+    """A push switch (Fig. 5F, bottom): the central shell between two handles that snap up by
+    2·(180° − 2θ) = 80° relative to each other. Its stable states are those of the relative rotation
+    of the handles, which is what `curvefold run` drives; pushing the shell (the switch's real load) is
+    not modelled."""
+    params = {"preset": "push-switch", **locals()}
+    _check_common(params)
+    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+
+
+def snap_box(
+    R: float = 80.0,
+    theta: float = 67.5,
+    s0: float = 50.0,
+    g: float = 8.0,
+    t: float = 0.8,
+    handle_width: float = 20.0,
+    E: float = 1500.0,
+    nu: float = 0.4,
+    mesh_size: float = 3.0,
+) -> Design:
+    """The snapping lid of a box (Fig. 5G), 10 cm wide: the lid (top handle) opens by
+    2·(180° − 2θ) = 90° and stays; a 0.8 mm polypropylene sheet."""
+    params = {"preset": "snap-box", **locals()}
+    _check_common(params)
+    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+
+
+def bench(
+    R: float = 1100.0,
+    theta: float = 65.0,
+    s0: float = 600.0,
+    g: float = 120.0,
+    t: float = 10.0,
+    handle_width: float = 200.0,
+    E: float = 2300.0,
+    nu: float = 0.37,
+    mesh_size: float = 60.0,
+) -> Design:
+    """A metre-scale reconfigurable bench (Fig. 5H): the reference sample scaled 20 times (R = 1.1 m,
+    1.2 m wide), a 10 mm polycarbonate sheet (E = 2300 MPa, ν = 0.37), seat and back the two handles at
+    2·(180° − 2θ) = 100° when unfolded from flat shipping."""
+    params = {"preset": "bench", **locals()}
+    _check_common(params)
+    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+
+
 def bumped_crease(
     surface: DevelopableSurface,
     base: Crease,
@@ -266,4 +345,8 @@ PRESETS: dict[str, Callable[..., Design]] = {
     "cone-hinge": cone_hinge,
     "bump-crease": bump_crease,
     "periodic-cones": periodic_cones,
+    "flip-switch": flip_switch,
+    "push-switch": push_switch,
+    "snap-box": snap_box,
+    "bench": bench,
 }
