@@ -133,6 +133,20 @@ def test_critical_field_is_the_rotation_drivens_peak_over_the_drive_factor(desig
     assert result.critical_field_mt >= result.first_instability_mt
 
 
+def test_critical_field_scales_as_youngs_modulus_and_size_cubed():
+    """The shell's energy is E times a function of the shape, and scales as s³ when every length (the
+    thickness and the mesh included) is scaled by s: so does the critical field, at a fixed magnet. With
+    B_max scaled alike, the two ramps take the same steps in λ and agree to round-off."""
+    base = dict(R=55.0, s0=30.0, g=6.0, t=0.5, handle_width=10.0, mesh_size=6.0)
+    half = {k: 0.5 * v for k, v in base.items()}
+    fields = []
+    for parameters, b_max in ((base, 15000.0), ({**base, "E": 3000.0}, 30000.0), (half, 15000.0 / 8)):
+        mh = build_magnet_hinge(reference(**parameters), "y", b_max, moment=MOMENT)
+        fields.append(field_ramp(mh, steps=10, release=False).first_instability_mt)
+    assert fields[1] == pytest.approx(2.0 * fields[0], rel=1e-9)
+    assert fields[2] == pytest.approx(fields[0] / 8, rel=1e-5)
+
+
 def test_a_field_along_the_magnets_actuates_nothing(design):
     """With the magnets along the field there is no torque: the ramp stays at the designed state."""
     top = Magnet((0.0, MOMENT, 0.0))
