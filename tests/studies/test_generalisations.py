@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from curvefold.designs.presets import bump_crease
-from curvefold.studies.generalisations import relax_one_handle
+from curvefold.designs.presets import bump_crease, long_hinge
+from curvefold.studies.generalisations import hinge_transition, relax_one_handle
 
 
 def test_relaxed_second_state_of_a_bump_crease_approaches_the_prediction_as_t_shrinks():
@@ -33,3 +33,19 @@ def test_designed_state_is_stress_free_and_stays():
 def test_relax_one_handle_refuses_an_unknown_state():
     with pytest.raises(ValueError, match="state must be"):
         relax_one_handle(bump_crease(mesh_size=3.0), "pseudocrease")
+
+
+@pytest.mark.slow
+def test_long_hinge_has_both_stretch_free_states_stable_and_a_barrier_between():
+    """One period of the long hinge on the quick mesh: driven to 110° and back, the released handle
+    rests as designed (φ = 0, the path's start) and near the stretch-free fold 2·(180° − 2θ) = 100°; the
+    path climbs a barrier to get there, and unloading climbs one to leave it."""
+    r = hinge_transition(long_hinge(n_arcs=1, mesh_size=3.0))
+    folded = r["folded_state"]
+    assert folded["phi_stretch_free_deg"] == pytest.approx(100.0)
+    assert folded["phi_rest_deg"] == pytest.approx(100.0, abs=2.0)
+    assert any(
+        s["branch"] == folded["branch"] and abs(s["phi_deg"] - 100.0) < 2.0 for s in r["stable_states"]
+    )
+    assert r["barrier"] > folded["energy"] > 0 and r["reverse_barrier"] > 0
+    assert any(j["direction"] == "load" and j["to_branch"] == folded["branch"] for j in r["jumps"])
