@@ -133,18 +133,44 @@ def test_critical_field_is_the_rotation_drivens_peak_over_the_drive_factor(desig
     assert result.critical_field_mt >= result.first_instability_mt
 
 
-def test_critical_field_scales_as_youngs_modulus_and_size_cubed():
+COARSEST = dict(R=55.0, s0=30.0, g=6.0, t=0.5, handle_width=10.0, mesh_size=6.0)  # the reference, 6 mm
+
+
+@pytest.fixture(scope="module")
+def coarsest_ramp():
+    mh = build_magnet_hinge(reference(**COARSEST), "y", 15000.0, moment=MOMENT)
+    return field_ramp(mh, steps=10, release=False)
+
+
+def test_critical_field_scales_as_youngs_modulus_and_size_cubed(coarsest_ramp):
     """The shell's energy is E times a function of the shape, and scales as s³ when every length (the
     thickness and the mesh included) is scaled by s: so does the critical field, at a fixed magnet. With
-    B_max scaled alike, the two ramps take the same steps in λ and agree to round-off."""
-    base = dict(R=55.0, s0=30.0, g=6.0, t=0.5, handle_width=10.0, mesh_size=6.0)
-    half = {k: 0.5 * v for k, v in base.items()}
-    fields = []
-    for parameters, b_max in ((base, 15000.0), ({**base, "E": 3000.0}, 30000.0), (half, 15000.0 / 8)):
+    B_max scaled alike, the ramps take the same steps in λ and agree to round-off (and to the mesher's
+    round-off for the scaled mesh)."""
+    half = {k: 0.5 * v for k, v in COARSEST.items()}
+    fields = [coarsest_ramp.first_instability_mt]
+    for parameters, b_max in (({**COARSEST, "E": 3000.0}, 30000.0), (half, 15000.0 / 8)):
         mh = build_magnet_hinge(reference(**parameters), "y", b_max, moment=MOMENT)
         fields.append(field_ramp(mh, steps=10, release=False).first_instability_mt)
     assert fields[1] == pytest.approx(2.0 * fields[0], rel=1e-9)
     assert fields[2] == pytest.approx(fields[0] / 8, rel=1e-5)
+
+
+def test_a_ramp_short_of_the_critical_field_says_so_and_can_go_on(coarsest_ramp):
+    """B_max below the critical field: not actuated, on the designed branch, said plainly; with
+    until_actuated the ramp goes on by B_max at a time and finds the critical field of a ramp that
+    started high enough (to the location tolerance of the critical point)."""
+    design = reference(**COARSEST)
+    high = coarsest_ramp
+    short = field_ramp(build_magnet_hinge(design, "y", 5000.0, moment=MOMENT), steps=4, release=False)
+    assert high.actuated and not short.actuated and short.critical_field_mt is None
+    assert {p.branch for p in short.points} == {"0"} and short.field_max_mt == pytest.approx(5000.0)
+    assert short.summary()["actuated"] is False
+    on = field_ramp(
+        build_magnet_hinge(design, "y", 5000.0, moment=MOMENT), steps=4, release=False, until_actuated=3
+    )
+    assert on.actuated and on.field_max_mt == pytest.approx(15000.0)
+    assert on.critical_field_mt == pytest.approx(high.critical_field_mt, rel=1e-3)
 
 
 def test_a_field_along_the_magnets_actuates_nothing(design):
