@@ -45,7 +45,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from .linalg import Inertia, SingularMatrixError, factorize, smallest_eigenpairs
+from .linalg import Factorization, Inertia, SingularMatrixError, factorize, smallest_eigenpairs
 from .model import Model, State
 from .newton import NewtonDidNotConverge, NewtonOptions, newton
 from .rigid_body import PRESCRIBED, _Body
@@ -296,6 +296,10 @@ class ContinuationOptions:
     # arclength: reject a corrector that moves farther than this × ds from the prediction (scaled
     # variables) — it has jumped to another branch; None accepts any converged corrector
     max_correction: float | None = None
+    # arclength: the corrector's first iterate. "second_order": the tangent step plus the path's curvature
+    # (from the last step's change of tangent), moved onto the constraint's plane; "tangent": the tangent
+    # step. Both solve the same equations (the constraint is the tangent's plane either way)
+    predictor: str = "second_order"
 
 
 @dataclass
@@ -765,6 +769,20 @@ def _run(tracer: _Tracer, start: PathPoint, tangent: np.ndarray, monitor: _Monit
         monitor.close()
 
 
+# a corrector whose residual is above its first one after this many iterations is abandoned
+ABANDON_AFTER = 3
+
+
+def _eliminate(a, b, c_q, c_lam, c) -> tuple[np.ndarray, float] | None:
+    """The bordered step from a = −H⁻¹r and b = H⁻¹∂r/∂λ: Δλ = (−c − c_q·a)/(c_λ − c_q·b), Δq = a − b Δλ;
+    None where the elimination is ill-conditioned (H nearly singular along the constraint)."""
+    denominator = c_lam - c_q @ b
+    if abs(denominator) > 1e-8 * (abs(c_lam) + np.linalg.norm(c_q) * np.linalg.norm(b)):
+        dlam = float((-c - c_q @ a) / denominator)
+        return a - b * dlam, dlam
+    return None
+
+
 class _Tracer:
     """State: the model, the options, the scale s_q, the last point and tangent."""
 
@@ -774,6 +792,8 @@ class _Tracer:
             raise ValueError("displacement control needs a control probe")
         if opts.method not in ("arclength", "load", "displacement"):
             raise ValueError(f"unknown continuation method {opts.method!r}")
+        if opts.predictor not in ("second_order", "tangent"):
+            raise ValueError(f"predictor must be 'second_order' or 'tangent', got {opts.predictor!r}")
         if control is not None:
             control.linearization(model)  # a probe that cannot control the path fails here
         self.s_q = 1.0
@@ -803,48 +823,59 @@ class _Tracer:
     def _bordered(self, ev, c_q, c_lam) -> sp.csc_matrix:
         return sp.bmat([[ev.hessian, ev.dr_dlam[:, None]], [c_q[None, :], np.array([[c_lam]])]], format="csc")
 
-    def _bordered_solve(self, ev, c_q, c_lam, r, c) -> tuple[np.ndarray, float]:
+    def _bordered_solve(self, ev, c_q, c_lam, r, c) -> tuple[np.ndarray, float, Factorization | None]:
         """[H r_λ; c_qᵀ c_λ] [Δq; Δλ] = −[r; c]: by block elimination on the symmetric factorisation of H
         (one factorisation, two solves); where H is singular or the elimination is ill-conditioned (at a
-        limit point), on the bordered matrix itself (LU with pivoting)."""
+        limit point), on the bordered matrix itself (LU with pivoting). Returns (Δq, Δλ, H's factorisation,
+        None where H is singular)."""
+        fac = None
         try:
             fac = factorize(ev.hessian)
-            a, b = -fac.solve(r), fac.solve(ev.dr_dlam)
-            denominator = c_lam - c_q @ b
-            if abs(denominator) > 1e-8 * (abs(c_lam) + np.linalg.norm(c_q) * np.linalg.norm(b)):
-                dlam = float((-c - c_q @ a) / denominator)
-                return a - b * dlam, dlam
+            step = _eliminate(-fac.solve(r), fac.solve(ev.dr_dlam), c_q, c_lam, c)
+            if step is not None:
+                return step[0], step[1], fac
         except SingularMatrixError:
-            pass
+            fac = None
         sol = spla.splu(self._bordered(ev, c_q, c_lam)).solve(-np.concatenate([r, [c]]))
-        return sol[:-1], float(sol[-1])
+        return sol[:-1], float(sol[-1]), fac
 
-    def correct(self, state: State, constraint, c_q, c_lam, linearization=None):
-        """Bordered Newton from ``state``; returns (state, evaluation, iterations) or None. ``linearization``:
-        a function of the iterate returning (c_q, c_λ) for a nonlinear constraint (a function probe)."""
+    def correct(self, state: State, constraint, c_q, c_lam, linearization=None, guess=None):
+        """Bordered Newton from ``guess`` (default ``state``) on the constraint through ``state``; returns
+        (state, evaluation, iterations, H's factorisation there or None where H is singular) or None.
+        ``linearization``: a function of the iterate returning (c_q, c_λ) for a nonlinear constraint (a
+        function probe).
+
+        Converged: ‖r‖ ≤ rtol·f_ref + round-off at an iterate whose own Newton step (with its Hessian,
+        which is factorised for the tangent and the inertia anyway) is below step_tol·(1 + ‖q‖): a bound
+        on the error of the accepted iterate itself, where a test on the step that led to it needs one
+        more evaluation. A corrector whose residual is still above its first one after ``ABANDON_AFTER``
+        iterations has left the basin of the solution: it stops, and the step is retried smaller."""
         opts = self.opts
-        st = state.copy()
-        last = np.inf
+        st = (guess or state).copy()
+        r_first = None
         for it in range(opts.max_corrector_iterations + 1):
             ev = self.model.evaluate(st, hessian=True, dr_dlam=True)
             r = ev.residual
             c = constraint(st)
             if not (np.all(np.isfinite(r)) and np.isfinite(c)):
                 return None
-            f_ref = max(abs(st.lam) * float(np.linalg.norm(ev.dr_dlam)), ev.force_scale)
-            small_step = last <= opts.step_tol * (1 + np.linalg.norm(st.q))
-            if np.linalg.norm(r) <= opts.rtol * f_ref + ev.roundoff and small_step:
-                return st, ev, it
-            if it == opts.max_corrector_iterations:
+            r_norm = float(np.linalg.norm(r))
+            r_first = r_norm if r_first is None else r_first
+            if it >= ABANDON_AFTER and r_norm > r_first:
                 return None
+            f_ref = max(abs(st.lam) * float(np.linalg.norm(ev.dr_dlam)), ev.force_scale)
+            converged = r_norm <= opts.rtol * f_ref + ev.roundoff
             if linearization is not None:
                 c_q, c_lam = linearization(st)
             try:
-                dq, dlam = self._bordered_solve(ev, c_q, c_lam, r, c)
+                dq, dlam, fac = self._bordered_solve(ev, c_q, c_lam, r, c)
             except RuntimeError:
                 return None
+            if converged and np.linalg.norm(dq) <= opts.step_tol * (1 + np.linalg.norm(st.q)):
+                return st, ev, it, fac
+            if it == opts.max_corrector_iterations:
+                return None
             st = State(st.q + dq, st.lam + dlam, st.refs)
-            last = float(np.linalg.norm(dq))
         return None
 
     def start(self, state: State, tangent: np.ndarray | None, q_scale: float | None) -> np.ndarray:
@@ -868,13 +899,20 @@ class _Tracer:
         unit = np.sqrt(2.0) if opts.method == "arclength" else 1.0
         ds = opts.ds * unit
         current, t = state, tangent
+        bend = None  # (t − t_before)/Δs of the last step: the path's curvature, for the second prediction
         for _ in range(opts.max_steps):
             n = len(current.q)
             linearization = None
+            guess = None
             if opts.method == "arclength":
                 # cap the step so that λ moves by at most lam_step_max
                 ds = min(ds, opts.lam_step_max / max(abs(t[n]), 1e-12))
                 pred = State(current.q + ds * t[:n] * self.s_q, current.lam + ds * t[n], current.refs)
+                if bend is not None and opts.predictor == "second_order":
+                    # second order: y(ds) ≈ y + ds t + ds²/2 κ, its part along t dropped so that the guess
+                    # lies on the constraint's plane (the same equations, a closer start)
+                    k = 0.5 * ds * ds * (bend - (bend @ t) * t)
+                    guess = State(pred.q + k[:n] * self.s_q, pred.lam + k[n], pred.refs)
                 c_q, c_lam = t[:n] / self.s_q, t[n]
                 q_p, lam_p = pred.q.copy(), pred.lam
 
@@ -914,7 +952,7 @@ class _Tracer:
                 def constraint(s, target=target):
                     return self.control.value(model, s) - target
 
-            out = self.correct(pred, constraint, c_q, c_lam, linearization)
+            out = self.correct(pred, constraint, c_q, c_lam, linearization, guess)
             if out is not None and opts.method == "arclength" and opts.max_correction is not None:
                 # a corrector that lands far from the prediction has jumped to another branch
                 moved = np.concatenate([(out[0].q - pred.q) / self.s_q, [out[0].lam - pred.lam]])
@@ -925,15 +963,17 @@ class _Tracer:
                 if ds < opts.ds_min:
                     return "step size below ds_min (corrector failed)"
                 continue
-            new, ev_new, its = out
+            new, ev_new, its, fac = out
             new = model.commit(new)
             try:
-                fac = factorize(ev_new.hessian)
+                fac = fac or factorize(ev_new.hessian)
                 inertia = fac.inertia
                 t_new = self.tangent(new, ev_new, t, fac)
             except SingularMatrixError:
                 inertia = None
                 t_new = self.bordered_tangent(ev_new, t)
+            if opts.method == "arclength":
+                bend = (t_new - t) / ds
             ds = float(
                 np.clip(
                     ds * np.clip(opts.target_iterations / max(its, 1), 0.5, 2.0), opts.ds_min, opts.ds_max

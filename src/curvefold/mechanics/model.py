@@ -578,6 +578,15 @@ class _Reduction:
             c = bc[bc >= 0]
             self.bb_pos.append(inv[o : o + len(c) ** 2])
             o += len(c) ** 2
+        # the scatter maps, element Hessians (m·441,) → CSR values (nnz,), as sparse matrices: one pass
+        # over the entries per evaluation (a gather and a bincount took twice as long)
+        self.ff_scatter = sp.csr_matrix(
+            (np.ones(len(ff_src)), (self.ff_pos, ff_src)), shape=(self.nnz, m * 441)
+        )
+        self.at_scatter = sp.csr_matrix(
+            (np.ones(len(self.at_pos)), (self.at_pos, np.arange(len(self.at_pos)))),
+            shape=(self.nnz, len(self.at_pos)),
+        )
 
     # ------------------------------------------------------------------ maps
     def body_p(self, state: State, b: int) -> NDArray[np.float64]:
@@ -736,13 +745,9 @@ class _Reduction:
         if need_h:
             coeftab = np.concatenate([[1.0], coef.ravel()])
             hflat = h_e.reshape(-1)
-            data = np.bincount(self.ff_pos, hflat[self.ff_src], minlength=self.nnz)
+            data = self.ff_scatter @ hflat
             if len(self.at_src):
-                data += np.bincount(
-                    self.at_pos,
-                    hflat[self.at_src] * coeftab[self.at_rs] * coeftab[self.at_cs],
-                    minlength=self.nnz,
-                )
+                data += self.at_scatter @ (hflat[self.at_src] * coeftab[self.at_rs] * coeftab[self.at_cs])
             for pos, blk in zip(self.bb_pos, bb_blocks, strict=True):
                 data += np.bincount(pos, blk, minlength=self.nnz)
             if hessian:
