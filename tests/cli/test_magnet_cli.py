@@ -34,6 +34,17 @@ def test_magnet_prints_the_critical_field_and_writes_the_folder(coarse):
     assert "magnet_path.csv" in json.loads((out / "manifest.json").read_text())["files"]
 
 
+def test_magnet_refuses_a_folder_of_other_options(coarse):
+    """A results folder belongs to one set of options: another is refused and the folder left as it is."""
+    out, first = coarse
+    assert first.exit_code == 0, first.output
+    before = (out / "summary.json").read_text()
+    args = ["magnet", "reference", "--mesh-size", "6", "--steps", "12", "--moment", "0.1", "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2 and "other options" in result.output
+    assert (out / "summary.json").read_text() == before
+
+
 @pytest.mark.parametrize(
     ("args", "option"),
     [
