@@ -1,0 +1,756 @@
+"""The virtual test rig of the paper (Fig. 4A–B): a displacement-controlled load test on lever arms.
+
+The fixture: a rigid lever arm is fixed to each handle and ends in a rotational bearing whose axis is
+parallel to the hinge axis. The bottom bearing is fixed to the machine's base; the top bearing is on the
+crosshead, which moves vertically (its horizontal position fixed) under displacement control. The arms
+turn freely on the bearings, so sample and arms are a two-force assembly: the machine measures the
+vertical force F at the crosshead against its displacement u, and the sample carries that force and a
+moment F × (horizontal distance to the load line).
+
+The model (exact, no small-rotation assumption): each handle is a
+:class:`~curvefold.mechanics.PlanarRigidBody` whose reference point is its bearing, so that its rotation
+ψ turns it about the bearing and its translations move the bearing:
+
+* bottom handle: translations fixed, rotation free;
+* top handle: horizontal translation fixed, vertical translation prescribed, u = λ·travel downwards
+  (compression), rotation free.
+
+The crease vertices are attached to the handles, pinned or clamped as in
+:class:`~curvefold.studies.hinge.Supports`. The reaction is F = ∂Π/∂u at the equilibrium [N], positive
+in compression. No rigid motion is left (:meth:`~curvefold.mechanics.Model.rigid_body_modes` is checked
+when the model is built): the assembly is held at two distinct bearings.
+
+Geometry (the paper's fixture is drawn in its SI Fig. S11, whose dimensions we do not have; the defaults
+are assumptions that look like Fig. 4A): the machine's vertical is the design's z (the cylinder axis: the
+bottom handle below, the top handle above, the hinge axis horizontal); both bearings lie on one vertical
+load line at a horizontal distance `offset_mm` from the hinge axis, on the side where the crosshead's
+descent folds the hinge (a positive relative rotation); each bearing is `lever_*_mm` from the hinge axis.
+With an ideal hinge the relative rotation φ closes the angle B_bottom–hinge–B_top, and the crosshead
+reaches the arms' collapse (the bearings' distance |ℓ_top − ℓ_bottom|) at the largest rotation.
+
+The study (:func:`rig_path`): the crosshead is driven to `travel_mm` and back to 0 by pseudo-arclength
+continuation in λ. Where the path turns back in u (a snap-back) or loses stability at a bifurcation, the
+critical point is located; the machine, holding u, jumps to the far branch: the equilibrium at the same u
+found along the traced snap-back (or, at a bifurcation, by leaving along the critical mode and
+minimising). Each snap is reported with u, F before and after, and the energy released; the hysteresis
+loop's area is the energy dissipated over the cycle.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from itertools import pairwise
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from curvefold.designs.design import Design
+from curvefold.mechanics import (
+    ContinuationOptions,
+    Model,
+    NewtonOptions,
+    PathPoint,
+    PlanarRigidBody,
+    Probe,
+    State,
+    equilibrium_point,
+    follow,
+    newton,
+)
+from curvefold.mechanics.linalg import factorize
+from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
+from curvefold.studies.hinge import (
+    HingeModel,
+    Supports,
+    add_crease_springs,
+    build_hinge_model,
+    crease_vertices,
+    panel_shell,
+)
+from curvefold.studies.physical_path import (
+    SUPERCRITICAL_RELEASE,
+    PathFollowingFailed,
+    _at_target,
+    _critical_point,
+    _snap,
+)
+
+__all__ = [
+    "RigModel",
+    "RigOptions",
+    "RigPath",
+    "RigPoint",
+    "RigSnap",
+    "build_rig_model",
+    "rig_path",
+    "rig_summary",
+]
+
+# the rig's default mesh [mm] when the design does not name one: a 50 mm cycle in 1 mm steps in about a
+# minute on 2 cores (docs/rig.md)
+RIG_MESH_MM = 3.0
+
+
+@dataclass
+class RigOptions:
+    """The fixture and the test (lengths mm, angles deg).
+
+    Attributes:
+        lever_bottom_mm, lever_top_mm: distance from the hinge axis to the bottom and the top bearing
+            (the lever arms' lengths measured from the hinge axis).
+        offset_mm: horizontal distance from the hinge axis to the load line through both bearings
+            (the initial moment arm of the force); smaller than both levers.
+        travel_mm: the crosshead's travel: it descends to this displacement, then returns to
+            `return_mm`.
+        return_mm: where the crosshead returns to (default 0, the start; negative: beyond the start,
+            pulling the sample, as far as the arms can stretch).
+        step_mm: the largest crosshead step along a branch.
+        tol_mm: how far past a critical point the machine is let go when the far branch is found by
+            minimisation (bifurcations); also the accuracy asked of each snap's displacement.
+        rest, attachment, crease_stiffness, crease_rest_deg: the panel's rest shape ("designed" or
+            "flat"), crease attachment ("pinned" or "clamped") and crease springs [N/rad] with their
+            rest fold [deg] (:class:`curvefold.studies.hinge.Supports`).
+        fold_fraction: a crease counts as folded beyond this fraction of its stretch-free fold (the
+            branch names "0", "1", "1'", "2").
+        trace_steps: the most continuation steps spent tracing a snap-back (0: do not trace it; the far
+            branch is then found by minimisation).
+    """
+
+    lever_bottom_mm: float = 50.0
+    lever_top_mm: float = 50.0
+    offset_mm: float = 15.0
+    travel_mm: float = 45.0
+    return_mm: float = 0.0
+    step_mm: float = 1.0
+    tol_mm: float = 0.02
+    rest: str = "designed"
+    attachment: str = "pinned"
+    crease_stiffness: float = 0.0
+    crease_rest_deg: float = 0.0
+    fold_fraction: float = FOLDED_FRACTION
+    trace_steps: int = 30
+
+    def supports(self) -> Supports:
+        return Supports(self.rest, self.attachment, "planar", self.crease_stiffness, self.crease_rest_deg)
+
+    def check(self) -> None:
+        """ValueError naming the first option that is not allowed, its value and what is allowed."""
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.type in ("float", "int") and (
+                isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value)
+            ):
+                raise ValueError(f"{f.name} must be a finite number, got {value!r}")
+        for name in ("lever_bottom_mm", "lever_top_mm", "travel_mm", "step_mm", "tol_mm"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"{name} must be > 0 [mm], got {getattr(self, name)!r}")
+        if not 0.0 <= self.offset_mm < min(self.lever_bottom_mm, self.lever_top_mm):
+            raise ValueError(
+                "offset_mm must be in [0, min(lever_bottom_mm, lever_top_mm)) = "
+                f"[0, {min(self.lever_bottom_mm, self.lever_top_mm):g}) [mm] (a bearing lies on the load "
+                f"line, at its lever's distance from the hinge axis), got {self.offset_mm!r}"
+            )
+        if not self.tol_mm < self.step_mm:
+            raise ValueError(
+                f"tol_mm must be smaller than step_mm = {self.step_mm:g} [mm], got {self.tol_mm!r}"
+            )
+        if not 0.0 < self.fold_fraction < 1.0:
+            raise ValueError(f"fold_fraction must be in (0, 1), got {self.fold_fraction!r}")
+        if (
+            isinstance(self.trace_steps, bool)
+            or not isinstance(self.trace_steps, int)
+            or self.trace_steps < 0
+        ):
+            raise ValueError(f"trace_steps must be an integer ≥ 0, got {self.trace_steps!r}")
+        self.supports().check()
+        stretched = self.bearing_distance() - self.lever_bottom_mm - self.lever_top_mm
+        if not stretched < self.return_mm < self.travel_mm:
+            raise ValueError(
+                f"return_mm must be in ({stretched:.4g}, travel_mm = {self.travel_mm:g}) [mm] (below "
+                f"{stretched:.4g} mm the lever arms would be pulled straight), got {self.return_mm!r}"
+            )
+        closed = self.bearing_distance() - abs(self.lever_top_mm - self.lever_bottom_mm)
+        if not self.travel_mm < closed:
+            raise ValueError(
+                f"travel_mm must be smaller than {closed:.4g} mm, the crosshead travel at which the lever "
+                f"arms fold onto each other (levers {self.lever_bottom_mm:g} and {self.lever_top_mm:g} mm, "
+                f"offset {self.offset_mm:g} mm), got {self.travel_mm!r}"
+            )
+
+    def bearing_distance(self) -> float:
+        """Vertical distance between the bearings in the designed pose [mm]."""
+        e = self.offset_mm
+        return math.sqrt(self.lever_bottom_mm**2 - e**2) + math.sqrt(self.lever_top_mm**2 - e**2)
+
+    def initial_angle(self) -> float:
+        """The angle B_bottom–hinge axis–B_top in the designed pose [rad]: the largest relative rotation
+        an ideal hinge could reach before the arms fold onto each other."""
+        e = self.offset_mm
+        return math.pi - math.asin(e / self.lever_bottom_mm) - math.asin(e / self.lever_top_mm)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "rig options") -> RigOptions:
+        """Options from a table (e.g. a TOML file's [rig]); ValueError naming an unknown key."""
+        known = [f.name for f in dataclasses.fields(cls)]
+        unknown = [k for k in data if k not in known]
+        if unknown:
+            raise ValueError(f"{source}: unknown options: {', '.join(unknown)}; known: {', '.join(known)}")
+        options = cls(**data)
+        try:
+            options.check()
+        except ValueError as err:
+            raise ValueError(f"{source}: {err}") from None
+        return options
+
+
+@dataclass
+class RigRun:
+    """A rig run: the design (a preset and its parameter overrides) and the rig's options; TOML with
+    top-level ``preset``, a ``[design]`` table and a ``[rig]`` table."""
+
+    preset: str = "reference"
+    design: dict = field(default_factory=dict)
+    rig: RigOptions = field(default_factory=RigOptions)
+
+    @classmethod
+    def from_toml(cls, path: Path) -> RigRun:
+        """ValueError naming the file and the key that is wrong."""
+        try:
+            data = tomllib.loads(Path(path).read_text())
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+            raise ValueError(f"cannot read the rig configuration {path}: {err}") from err
+        unknown = [k for k in data if k not in ("preset", "design", "rig")]
+        if unknown:
+            raise ValueError(f"{path}: unknown keys {', '.join(unknown)}; known: preset, design, rig")
+        for key, kind in (("preset", str), ("design", dict), ("rig", dict)):
+            if key in data and not isinstance(data[key], kind):
+                raise ValueError(f"{path}: {key} must be a {'string' if kind is str else 'table'}")
+        return cls(
+            data.get("preset", "reference"),
+            dict(data.get("design", {})),
+            RigOptions.from_dict(data.get("rig", {}), str(path)),
+        )
+
+    def to_toml(self) -> str:
+        from curvefold.studies.run import _toml_value
+
+        lines = [f"preset = {_toml_value(self.preset)}", "", "[design]"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in self.design.items()]
+        lines += ["", "[rig]"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in dataclasses.asdict(self.rig).items()]
+        return "\n".join(lines) + "\n"
+
+    def build_design(self) -> Design:
+        """The design, on the rig's default mesh (RIG_MESH_MM) unless the design names one; ValueError
+        naming a bad preset or parameter."""
+        from curvefold.designs.presets import PRESETS
+
+        if self.preset not in PRESETS:
+            raise ValueError(f"preset must be one of: {', '.join(PRESETS)}; got {self.preset!r}")
+        return PRESETS[self.preset](**{"mesh_size": RIG_MESH_MM, **self.design})
+
+
+@dataclass
+class RigModel:
+    """A design mounted in the rig, ready to solve (λ = u / travel).
+
+    Attributes:
+        design, options: as given to :func:`build_rig_model`.
+        model: the mechanics model.
+        bottom, top: the handles, each a PlanarRigidBody about its bearing (u1, u2, ψ).
+        axis (3,): the hinge axis direction, oriented so that the crosshead's descent turns the top handle
+            positively relative to the bottom one (the fold direction of the design).
+        vertical, horizontal (3,): the machine's upward vertical and the horizontal direction from the
+            hinge axis to the load line (both normal to the axis).
+        pivot (3,): a point of the hinge axis (the design's), carried by the top handle.
+        bottom_bearing, top_bearing (3,): the bearings' positions in the designed pose [mm].
+        hinge: the rotation-driven model of the same design and supports
+            (:func:`~curvefold.studies.hinge.build_hinge_model`): the sample seen from its bottom handle,
+            in which the rig's states are measured (folds, relative rotation, moment).
+    """
+
+    design: Design
+    options: RigOptions
+    model: Model
+    bottom: PlanarRigidBody
+    top: PlanarRigidBody
+    axis: np.ndarray
+    vertical: np.ndarray
+    horizontal: np.ndarray
+    pivot: np.ndarray
+    bottom_bearing: np.ndarray
+    top_bearing: np.ndarray
+    hinge: HingeModel
+    probes: tuple[Probe, ...] = ()
+
+    @property
+    def travel(self) -> float:
+        return self.options.travel_mm
+
+    def u(self, state: State) -> float:
+        """Crosshead displacement [mm], downwards positive."""
+        return float(state.lam) * self.travel
+
+    def force(self, state: State) -> float:
+        """F = ∂Π/∂u at fixed unknowns [N], positive in compression: at an equilibrium, the force the
+        crosshead carries (a central difference of 1e-6 in λ, as :meth:`HingeModel.moment`)."""
+        h = 1e-6
+        plus = self.model.energy(State(state.q, state.lam + h, state.refs))
+        minus = self.model.energy(State(state.q, state.lam - h, state.refs))
+        return (plus - minus) / (2 * h * self.travel)
+
+    def stiffness(self, state: State) -> float:
+        """dF/du along the equilibrium branch [N/mm] (the Schur complement, as
+        :meth:`HingeModel.stiffness`)."""
+        h = 1e-6
+        energies = [self.model.energy(State(state.q, state.lam + k * h, state.refs)) for k in (-1, 0, 1)]
+        pi_ll = (energies[0] - 2 * energies[1] + energies[2]) / h**2
+        ev = self.model.evaluate(state, hessian=True, dr_dlam=True)
+        coupling = ev.dr_dlam @ factorize(ev.hessian).solve(ev.dr_dlam)
+        return (pi_ll - coupling) / self.travel**2
+
+    def rotations(self, state: State) -> tuple[float, float]:
+        """Rotations ψ of the bottom and the top handle about their bearings [rad], about `axis`."""
+        return (
+            float(self.model.body_dofs(state, self.bottom)[2]),
+            float(self.model.body_dofs(state, self.top)[2]),
+        )
+
+    def phi(self, state: State) -> float:
+        """Relative rotation of the handles, top from bottom [rad]: the hinge study's φ."""
+        bottom, top = self.rotations(state)
+        return top - bottom
+
+    def pivot_position(self, state: State) -> np.ndarray:
+        """(3,) where the top handle has carried the hinge-axis point `pivot` [mm]."""
+        b = self.model.bodies.index(self.top)
+        p = self.model.body_dofs(state, self.top)
+        return self.top.positions(p, self.pivot[None, :], state.refs[b])[0]
+
+    def lever_arm(self, state: State) -> float:
+        """Horizontal distance from the top handle's hinge-axis point to the load line [mm]."""
+        bearing = self.top_bearing - self.u(state) * self.vertical
+        return float((bearing - self.pivot_position(state)) @ self.horizontal)
+
+    def moment(self, state: State) -> float:
+        """Moment the crosshead's force exerts on the sample about the hinge axis through the top handle's
+        hinge-axis point [N·mm]: F × lever arm. At an equilibrium it equals the hinge study's driving
+        moment ∂U/∂φ at the same pose (:meth:`hinge_state`), since the force through the top bearing is
+        the only load on the top handle."""
+        return self.force(state) * self.lever_arm(state)
+
+    def hinge_state(self, state: State) -> State:
+        """The rig's state as a state of `hinge` (the same shape seen from the bottom handle: the whole
+        sample turned back about the bottom bearing by the bottom handle's rotation; the top handle at
+        the relative rotation φ, its translation carrying its crease vertices where they are)."""
+        bottom, _ = self.rotations(state)
+        back = Rotation.from_rotvec(-bottom * self.axis).as_matrix()
+        x = (self.model.positions(state) - self.bottom_bearing) @ back.T + self.bottom_bearing
+        return self.hinge.state_from(x, self.model.edge_angles(state), self.phi(state) * self._hinge_sign)
+
+    @property
+    def _hinge_sign(self) -> float:
+        """+1 when `axis` is the hinge model's axis, −1 when it is opposite."""
+        return float(np.sign(self.axis @ self.hinge.handle.axis))
+
+    def fold_angles(self, state: State) -> dict[str, float]:
+        """Mean fold at each crease [rad] (:meth:`HingeModel.fold_angles`)."""
+        return self.hinge.fold_angles(self.hinge_state(state))
+
+
+def build_rig_model(design: Design, options: RigOptions | None = None) -> RigModel:
+    """`design` mounted in the rig of `options` (module docstring). ValueError naming a bad option, or
+    saying which option leaves a rigid motion free."""
+    if not isinstance(design, Design):
+        raise ValueError(f"design must be a curvefold Design (e.g. presets.reference()), got {design!r}")
+    options = RigOptions() if options is None else options
+    if not isinstance(options, RigOptions):
+        raise ValueError(f"options must be a RigOptions, got {options!r}")
+    options.check()
+    supports = options.supports()
+    hinge = build_hinge_model(design, supports=supports)
+    pivot, hinge_axis = (np.asarray(v, dtype=float) for v in design.hinge_axis)
+    axis = hinge_axis * math.copysign(1.0, design.states[1].handle_rotation)
+    up = np.array([0.0, 0.0, 1.0])
+    vertical = up - (up @ axis) * axis
+    if not np.linalg.norm(vertical) > 1e-6:
+        raise ValueError("the design's hinge axis is vertical (along z): the rig needs a horizontal one")
+    vertical /= np.linalg.norm(vertical)
+    # a positive rotation about `axis` moves the points on this side of the axis downwards
+    horizontal = np.cross(axis, vertical)
+    e = options.offset_mm
+    bottom_bearing = pivot + e * horizontal - math.sqrt(options.lever_bottom_mm**2 - e**2) * vertical
+    top_bearing = pivot + e * horizontal + math.sqrt(options.lever_top_mm**2 - e**2) * vertical
+
+    shell = panel_shell(design, supports)
+    bottom_v, top_v = crease_vertices(design)
+    model = Model(shell)
+    bottom = PlanarRigidBody(axis, bottom_bearing, name="bottom_handle").fix(["u1", "u2"])
+    top = PlanarRigidBody(axis, top_bearing, name="top_handle")
+    top.prescribe_translation(-options.travel_mm * vertical)
+    clamped = supports.attachment == "clamped"
+    model.attach(bottom, bottom_v, clamp=clamped)
+    model.attach(top, top_v, clamp=clamped)
+    add_crease_springs(model, design, supports)
+    count, names = model.rigid_body_modes()
+    if count:
+        raise ValueError(
+            f"the rig leaves {count} rigid motion(s) free ({', '.join(names) or 'combined'}): check "
+            "lever_bottom_mm, lever_top_mm and offset_mm (the bearings must be distinct points)"
+        )
+    probes = (
+        Probe("psi_bottom", body=bottom, dof="psi"),
+        Probe("psi_top", body=top, dof="psi"),
+    )
+    return RigModel(
+        design,
+        options,
+        model,
+        bottom,
+        top,
+        axis,
+        vertical,
+        horizontal,
+        pivot,
+        bottom_bearing,
+        top_bearing,
+        hinge,
+        probes,
+    )
+
+
+# ----------------------------------------------------------------------------------------- the test
+
+
+@dataclass
+class RigPoint:
+    """One equilibrium of the test (mm, N, N·mm, rad).
+
+    `visited`: the machine passes through it (False: a point of a snap-back traced by continuation,
+    which the displacement-controlled machine jumps over). `stable`: no negative eigenvalue at fixed u.
+    """
+
+    u: float
+    force: float
+    moment: float
+    phi: float
+    energy: float
+    stretching: float
+    bending: float
+    crease: float
+    stable: bool
+    branch: str
+    direction: str
+    visited: bool
+    state: State = field(repr=False)
+    next_step: float = 0.0
+
+
+@dataclass
+class RigSnap:
+    """A jump of the machine at fixed u (mm, N, N·mm, rad): from the branch that ended at u (a limit
+    point of u: a snap-back, or a bifurcation) to the far branch at the same u."""
+
+    u: float
+    u_after: float
+    force_before: float
+    force_after: float
+    phi_before: float
+    phi_after: float
+    from_branch: str
+    to_branch: str
+    energy_before: float
+    energy_after: float
+    direction: str
+    kind: str
+    found_by: str  # "snap-back traced" or "minimisation along the critical mode"
+
+    @property
+    def released(self) -> float:
+        """Energy released [N·mm]: the old branch carried to the landing's u (E + F·Δu, Δu = 0 when the
+        landing is at the same u) less the landing's energy."""
+        return float(self.energy_before + self.force_before * (self.u_after - self.u) - self.energy_after)
+
+
+@dataclass
+class RigPath:
+    """The test's equilibria in order (visited and traced), and its snaps."""
+
+    points: list[RigPoint] = field(default_factory=list)
+    snaps: list[RigSnap] = field(default_factory=list)
+
+    def visited(self, direction: str | None = None) -> list[RigPoint]:
+        return [p for p in self.points if p.visited and (direction is None or p.direction == direction)]
+
+
+def _point(
+    rig: RigModel, state: State, stable: bool, direction: str, visited: bool, label: Callable
+) -> RigPoint:
+    fe = rig.model.face_energies(state)
+    return RigPoint(
+        rig.u(state),
+        rig.force(state),
+        rig.moment(state),
+        rig.phi(state),
+        rig.model.energy(state),  # the rig prescribes motions and applies no load: Π is the stored energy
+        float(fe.stretching.sum()),
+        float(fe.bending.sum()),
+        float(fe.crease.sum()),
+        stable,
+        label(rig.fold_angles(state)),
+        direction,
+        visited,
+        state,
+    )
+
+
+def rig_path(
+    rig: RigModel,
+    targets_mm: list[float] | None = None,
+    on_point: Callable[[RigPoint], None] | None = None,
+    on_snap: Callable[[RigSnap], None] | None = None,
+) -> RigPath:
+    """Drive the crosshead through `targets_mm` (default: to travel_mm and back to 0), recording every
+    equilibrium, the snap-backs traced through, and every jump of the machine. Default targets: travel_mm,
+    return_mm, and 0 again when return_mm is below it.
+
+    Raises:
+        PathFollowingFailed: the continuation stopped (no converged step down to the smallest one).
+    """
+    o = rig.options
+    model = rig.model
+    # past the start, the crosshead comes back to it, so that the cycle closes at u = 0
+    default = [o.travel_mm, o.return_mm] + ([0.0] if o.return_mm < 0 else [])
+    targets = default if targets_mm is None else [float(t) for t in targets_mm]
+    for t in targets:
+        if not min(o.return_mm, 0.0) <= t <= o.travel_mm:
+            raise ValueError(
+                f"targets_mm must lie in [min(return_mm, 0), travel_mm] = [{min(o.return_mm, 0.0):g}, "
+                f"{o.travel_mm:g}] [mm], got {t!r}"
+            )
+    label = labeller(rig.hinge, o.fold_fraction)
+    path = RigPath()
+
+    def record(p: RigPoint) -> None:
+        path.points.append(p)
+        if on_point:
+            on_point(p)
+
+    from curvefold.mechanics.minimize import minimize
+
+    start = minimize(model, model.initial_state()).state
+    current = _point(rig, start, True, "load", True, label)
+    record(current)
+    q_scale = equilibrium_point(model, start).q_scale
+    dlam_max = o.step_mm / o.travel_mm
+    tol = o.tol_mm / o.travel_mm
+    options = ContinuationOptions(
+        ds=dlam_max,
+        ds_max=10 * dlam_max,
+        target_iterations=6,
+        ds_min=1e-3 * tol,
+        lam_step_max=dlam_max,
+        max_correction=0.5,
+        max_steps=100_000,
+        lam_max=np.inf,
+        lam_min=-np.inf,
+    )
+    for target in targets:
+        lam_target = target / o.travel_mm
+        sign = 1.0 if lam_target >= current.state.lam else -1.0
+        direction = "load" if sign > 0 else "unload"
+        while abs(current.state.lam - lam_target) > 1e-12:
+            before = equilibrium_point(model, current.state, rig.probes, q_scale, sign)
+            ds = current.next_step or options.ds
+            steps = follow(
+                model, before, dataclasses.replace(options, ds=ds), rig.probes, on_unstable="ignore"
+            )
+            while True:
+                after = _next(steps, rig, current)
+                stable = after.inertia is not None and after.inertia.negative == 0
+                turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
+                if not stable or turned:
+                    found = len(path.snaps)
+                    current = _jump(rig, path, steps, before, after, q_scale, sign, direction, label, record)
+                    if on_snap and len(path.snaps) > found:
+                        on_snap(path.snaps[-1])
+                    break
+                if (after.lam - lam_target) * sign >= 0:
+                    reached = _at_target(rig, before, after, lam_target)
+                    current = _point(rig, reached, True, direction, True, label)
+                    record(current)
+                    break
+                current = _point(rig, after.state, True, direction, True, label)
+                current.next_step = after.next_ds
+                record(current)
+                before = after
+    return path
+
+
+def _next(steps, rig: RigModel, current: RigPoint) -> PathPoint:
+    try:
+        return next(steps)
+    except StopIteration as stop:
+        raise PathFollowingFailed(
+            f"path following stopped at u = {current.u:.3f} mm (φ = {math.degrees(current.phi):.2f}°) on "
+            f"branch {current.branch} ({stop.value}); try a smaller step_mm"
+        ) from None
+
+
+def _jump(rig, path, steps, before, after, q_scale, sign, direction, label, record) -> RigPoint:
+    """The critical point between stable `before` and `after`, the far branch at the same u, the snap;
+    returns the landing (the new current point)."""
+    o = rig.options
+    critical, mode, kind = _critical_point(rig, before, after, q_scale)
+    if critical is not before.state:
+        record(_point(rig, critical, True, direction, True, label))
+    marginal = path.points[-1]
+    lam_c = critical.lam
+    landing, found_by = None, "minimisation along the critical mode"
+    if kind == "limit point" and o.trace_steps:
+        landing = _trace_snap_back(rig, steps, after, lam_c, sign, direction, label, record)
+        found_by = "snap-back traced"
+    if landing is None:
+        lam = lam_c + sign * o.tol_mm / o.travel_mm
+        snapped = _snap(rig, critical, mode, lam)
+        # back to the critical u on the far branch, so that the machine's jump is at fixed u
+        res = newton(rig.model, State(snapped.q, lam_c, snapped.refs), NewtonOptions(merit="residual"))
+        landing = rig.model.commit(res.state) if res.converged and _stable(rig, res.state) else snapped
+        found_by = "minimisation along the critical mode"
+    landed = _point(rig, landing, True, direction, True, label)
+    snap = RigSnap(
+        marginal.u,
+        landed.u,
+        marginal.force,
+        landed.force,
+        marginal.phi,
+        landed.phi,
+        marginal.branch,
+        landed.branch,
+        marginal.energy,
+        landed.energy,
+        direction,
+        kind,
+        found_by,
+    )
+    if _is_snap(snap):
+        path.snaps.append(snap)
+    record(landed)
+    return landed
+
+
+def _is_snap(snap: RigSnap) -> bool:
+    """Whether the machine's jump is a snap, not the path going on (the rule of the hinge study's
+    physical path): it releases energy (1e-4 of the energy), and past a bifurcation more than the stable
+    branch leaving a supercritical pitchfork would (`SUPERCRITICAL_RELEASE` of the work F·Δu over the
+    release step; that branch's release vanishes as Δu², a snap's does not)."""
+    if snap.released <= 1e-4 * max(abs(snap.energy_before), 1.0):
+        return False
+    work = abs(snap.force_before * (snap.u_after - snap.u))
+    return not (snap.kind == "bifurcation" and snap.released < SUPERCRITICAL_RELEASE * work)
+
+
+def _stable(rig: RigModel, state: State) -> bool:
+    ev = rig.model.evaluate(state, hessian=True)
+    return factorize(ev.hessian).inertia.negative == 0
+
+
+def _trace_snap_back(rig, steps, first: PathPoint, lam_c, sign, direction, label, record) -> State | None:
+    """Go on along the arclength path past the limit point (unstable, back in u) until it is stable again
+    beyond the critical u; the equilibrium there at u_c is the far branch the machine jumps to. None when
+    the path does not come back within `trace_steps` steps (or leaves the travel)."""
+    o = rig.options
+    prev, p = None, first
+    for _ in range(o.trace_steps):
+        stable = p.inertia is not None and p.inertia.negative == 0
+        if stable and prev is not None and prev.stable and (p.lam - lam_c) * sign >= 0:
+            if (prev.lam - lam_c) * sign > 0:  # both past u_c: the far branch came back before
+                return None
+            state = _at_target(rig, prev, p, lam_c)
+            return state if _stable(rig, state) else None
+        record(_point(rig, p.state, stable, direction, False, label))
+        if not min(o.return_mm / o.travel_mm, 0.0) - 0.05 <= p.lam <= 1.05:
+            return None
+        prev, p = p, next(steps, None)
+        if p is None:
+            return None
+    return None
+
+
+def rig_summary(rig: RigModel, path: RigPath) -> dict:
+    """Peak forces, snaps, the machine's work and the hysteresis loop's area, for summary.json (mm, N,
+    N·mm, deg).
+
+    The machine's work over the visited path (trapezoidal rule; a jump at fixed u adds nothing) equals
+    the change of stored energy plus the energy the snaps release; `energy_balance_error` is what is
+    left of that identity (discretisation of the rule, and of the release points). The loop's area
+    (`dissipated_energy`) is the work of a closed cycle: given only when the path ends at u = 0 in its
+    starting state (the stored energy back to 0), None otherwise, with `returned` false.
+    """
+    visited = path.visited()
+    peaks = []
+    for i in range(1, len(visited) - 1):
+        a, p, b = visited[i - 1], visited[i], visited[i + 1]
+        if p.direction == a.direction == b.direction and p.force >= a.force and p.force > b.force:
+            peaks.append(_peak(p))
+    snaps = [
+        {
+            "direction": s.direction,
+            "kind": s.kind,
+            "found_by": s.found_by,
+            "u_mm": s.u,
+            "u_after_mm": s.u_after,
+            "force_before_N": s.force_before,
+            "force_after_N": s.force_after,
+            "phi_before_deg": math.degrees(s.phi_before),
+            "phi_after_deg": math.degrees(s.phi_after),
+            "from_branch": s.from_branch,
+            "to_branch": s.to_branch,
+            "energy_before": s.energy_before,
+            "energy_after": s.energy_after,
+            "energy_released": s.released,
+        }
+        for s in path.snaps
+    ]
+    work = machine_work(visited)
+    released = sum(s.released for s in path.snaps)
+    first, last = visited[0], visited[-1]
+    scale = max(max(abs(p.energy) for p in visited), 1.0)
+    returned = abs(last.u) < 1e-9 and abs(last.energy - first.energy) < 1e-3 * scale
+    return {
+        "peak_force_N": max(p.force for p in visited),
+        "peak_force_u_mm": max(visited, key=lambda p: p.force).u,
+        "peaks": peaks,
+        "snaps": snaps,
+        "machine_work": work,
+        "released_at_snaps": released,
+        "energy_balance_error": work - (last.energy - first.energy) - released,
+        "returned": returned,
+        "dissipated_energy": work if returned else None,
+        "final_u_mm": last.u,
+        "final_phi_deg": math.degrees(last.phi),
+        "final_branch": last.branch,
+        "final_energy": last.energy,
+        "final_force_N": last.force,
+    }
+
+
+def _peak(p: RigPoint) -> dict:
+    return {
+        "direction": p.direction,
+        "u_mm": p.u,
+        "force_N": p.force,
+        "phi_deg": math.degrees(p.phi),
+        "branch": p.branch,
+    }
+
+
+def machine_work(points: list[RigPoint]) -> float:
+    """∫F du along `points` in their order [N·mm] (the trapezoidal rule; jumps at fixed u add nothing)."""
+    return float(sum(0.5 * (a.force + b.force) * (b.u - a.u) for a, b in pairwise(points)))
