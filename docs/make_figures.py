@@ -1,7 +1,13 @@
-"""Regenerate the documentation figures: `python docs/make_figures.py` (writes docs/figures/)."""
+"""Regenerate the documentation figures: `python docs/make_figures.py` (writes docs/figures/).
+
+`python docs/make_figures.py --run` also copies the figures of a default `curvefold run reference` to
+docs/figures/run_reference_*.png: from the results folder given by `--from FOLDER` (what
+`curvefold run reference --out FOLDER` wrote), else from a fresh run (1–3 minutes on 2 cores).
+"""
 
 from __future__ import annotations
 
+import argparse
 import math
 import shutil
 import tempfile
@@ -13,6 +19,7 @@ from matplotlib.figure import Figure
 
 from curvefold.designs.export import write_design
 from curvefold.designs.presets import reference
+from curvefold.studies.run import RunOptions, run_study
 
 FIGURES = Path(__file__).parent / "figures"
 
@@ -56,13 +63,44 @@ def conventions_figure(path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
+# a run's figure → its name in docs/figures/
+RUN_FIGURES = {
+    "energy_vs_rotation.png": "run_reference_energy.png",
+    "branch_catalogue.png": "run_reference_branches.png",
+    "handle_trace.png": "run_reference_handle_trace.png",
+    "branches_3d.png": "run_reference_branches_3d.png",
+    "state_b_vs_pseudocrease.png": "run_reference_state_b.png",
+    "stable_states.png": "run_reference_stable_states.png",
+    "energy_split.png": "run_reference_energy_split.png",
+}
+
+
+def run_figures(results: Path | None) -> None:
+    """Copy the figures of a default reference run (from `results`, else a fresh run) into docs/figures."""
+    with tempfile.TemporaryDirectory() as tmp:
+        if results is None:
+            results = Path(tmp)
+            run_study(RunOptions(), results)
+        missing = [name for name in RUN_FIGURES if not (results / name).is_file()]
+        if missing:
+            raise SystemExit(f"{results} has no {', '.join(missing)}: is it a curvefold run's folder?")
+        for name, target in RUN_FIGURES.items():
+            shutil.copy(results / name, FIGURES / target)
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", action="store_true", help="also the figures of a default reference run")
+    parser.add_argument("--from", dest="results", type=Path, help="that run's results folder (else run it)")
+    args = parser.parse_args()
     FIGURES.mkdir(exist_ok=True)
     conventions_figure(FIGURES / "conventions.png")
     with tempfile.TemporaryDirectory() as tmp:
         write_design(reference(), Path(tmp))
         shutil.copy(Path(tmp) / "design.png", FIGURES / "reference_states.png")
         shutil.copy(Path(tmp) / "pattern.png", FIGURES / "reference_pattern.png")
+    if args.run:
+        run_figures(args.results)
 
 
 if __name__ == "__main__":

@@ -350,11 +350,19 @@ def test_overlay_and_message_figures(tmp_path):
     moved = (panel[0] + [0.0, 0.0, 2.0], panel[1])
     state = {"name": "simulated", "panel": panel, "face_values": np.arange(8.0), "handles": [moved]}
     assert_paper_png(
-        plot_overlay(tmp_path / "overlay.png", state, {"panel": moved}, "Fig. 3C", note="2 mm apart"),
+        plot_overlay(
+            tmp_path / "overlay.png",
+            state,
+            {"panel": moved, "lines": [moved[0][[0, 4, 8]]]},
+            "Fig. 3C",
+            note="2 mm apart",
+        ),
         min_bytes=10_000,
     )
     with pytest.raises(ValueError, match="faces"):
         plot_overlay(tmp_path / "bad.png", state, {"panel": (moved[0], np.zeros((0, 3), int))}, "x")
+    with pytest.raises(ValueError, match=r"lines'\]\[0\] must be a \(k, 3\) polyline"):
+        plot_overlay(tmp_path / "bad.png", state, {"panel": moved, "lines": [np.zeros((3, 2))]}, "x")
     assert plot_message(tmp_path / "none.png", "Fig. 3C", "no state B").exists()
 
 

@@ -111,13 +111,14 @@ def stable_pictures(
     hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict
 ) -> tuple[list[StablePicture], list[dict]]:
     """The pictures of the designed state (the path's start), of every distinct stable state and of the
-    folded state, each solved at its φ*; and the records of every stable state (the distinct ones and the
-    folded one, once each), with the tracked point of those pictured.
+    folded state, each solved at its φ*; and the records of every stable state (the designed one, the
+    distinct ones and the folded one, once each, in order of φ*), with the tracked point of those
+    pictured.
 
     A distinct stable state with a path point of its branch within `NEAR_DEG` is solved from that point;
     the one that is the folded state (same branch, φ* within `SAME_STATE_DEG`), or the folded state when
     no distinct one is, from the stretch-free prediction; any other is not pictured."""
-    start = rows[0]
+    start = {k: rows[0][k] for k in ("branch", "phi_deg", "energy", "track_y", "track_z")}
     pictures = [
         StablePicture(
             start, hinge, path.points[0].state, f"designed: {start['branch']}, φ = {start['phi_deg']:.0f}°"
@@ -125,9 +126,11 @@ def stable_pictures(
     ]
     folded = summary.get("folded_state") or {}
     phi_rest = folded.get("phi_rest_deg")
-    records = []
+    records = [start]
     folded_seen = False
     for s in summary["distinct_stable_states"]:
+        if s["branch"] == start["branch"] and abs(s["phi_deg"] - start["phi_deg"]) <= SAME_STATE_DEG:
+            continue  # the designed state, pictured first
         is_folded = (
             phi_rest is not None
             and s["branch"] == folded["branch"]
@@ -181,7 +184,7 @@ def state_b(pictures: list[StablePicture]) -> StablePicture | None:
     """Stable state B: the one-crease stable state (branch 1 or 1′) at the larger φ* (None if none)."""
     from curvefold.studies.run import PSEUDOCREASE_BRANCHES
 
-    one_crease = [p for p in pictures[1:] if p.record["branch"] in PSEUDOCREASE_BRANCHES]
+    one_crease = [p for p in pictures if p.record["branch"] in PSEUDOCREASE_BRANCHES]
     return max(one_crease, key=lambda p: p.record["phi_deg"], default=None)
 
 
@@ -199,7 +202,7 @@ def write_figures(
         rows,
         jumps,
         stars,
-        f"{title}: energy along the physical path (Fig. 2E)",
+        f"{title}: the physical path (Fig. 2E)",
     )
     if branch_rows:
         energy_figures.plot_branch_catalogue(
@@ -208,7 +211,7 @@ def write_figures(
             rows,
             jumps,
             stars,
-            title=f"{title}: every traced branch and the physical path (Fig. 2E)",
+            title=f"{title}: branches and path (Fig. 2E)",
         )
     trace_figures.plot_handle_trace(
         out / "handle_trace.png",
@@ -230,8 +233,18 @@ def write_figures(
     )
     energy_figures.plot_energy_split(out / "energy_split.png", rows, jumps, title)
     energy_figures.plot_moment(out / "moment.png", rows, title, jumps=jumps)
+    missing = [s for s in stars if not any(p.record is s for p in pictures)]
+    note = (
+        "\nnot pictured (found off the path, no shape at hand): "
+        + ", ".join(f"{s['branch']} at φ* = {s['phi_deg']:.1f}°" for s in missing)
+        if missing
+        else ""
+    )
     plot_states(
-        out / "stable_states.png", panels, f"{title}: stable states (handle free)", value_label=DENSITY_LABEL
+        out / "stable_states.png",
+        panels,
+        f"{title}: stable states (handle free){note}",
+        value_label=DENSITY_LABEL,
     )
     write_state_b_figure(out / "state_b_vs_pseudocrease.png", state_b(pictures), title)
 
@@ -269,6 +282,7 @@ def write_state_b_figure(target: Path, b: StablePicture | None, title: str) -> d
         {
             "panel": (model.panel_points, design.panel_mesh.faces),
             "handles": handle_surfaces(design, model.handle_pose),
+            "lines": [model.pseudocrease.xyz],
         },
         f"{title}: state B against the sharp-pseudocrease model, {folded} crease folded (Fig. 3C)",
         note=(
@@ -278,5 +292,6 @@ def write_state_b_figure(target: Path, b: StablePicture | None, title: str) -> d
         ),
         value_label=DENSITY_LABEL,
         prediction_label="sharp-pseudocrease model (red)",
+        lines_label="its pseudocrease",
     )
     return result

@@ -40,7 +40,7 @@ from curvefold.viz.study_style import (
     direction_handles,
     draw_curve,
     draw_jump_arrows,
-    draw_stable_stars,
+    draw_stars,
     mirror_note,
     new_figure,
     ordered,
@@ -48,7 +48,7 @@ from curvefold.viz.study_style import (
     path_handle,
     save,
     stability_handles,
-    star_handle,
+    star_handles,
     style_axes,
     two_legends,
     unstable,
@@ -318,12 +318,17 @@ def _finish_energy_figure(
     """Fig. 2E's snaps (arrows), stable states (stars), axes and legends on its curves; saved."""
     ax = fig.axes[0]
     largest = draw_jump_arrows(ax, jumps)
-    draw_stable_stars(ax, stable_states, colors, "phi_deg", "energy")
+    if stable_states:
+        draw_stars(
+            ax,
+            stable_states,
+            colors,
+            np.column_stack([column(stable_states, k) for k in ("phi_deg", "energy")]),
+        )
     style_axes(ax, PHI_LABEL, ENERGY_LABEL, title)
     if jumps:
         styles.append(arrow_handle(largest))
-    if stable_states:
-        styles.append(star_handle())
+    styles += star_handles(stable_states, colors)
     _legends(ax, colors, styles)
     return save(fig, target)
 

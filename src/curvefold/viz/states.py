@@ -104,17 +104,19 @@ def plot_overlay(
     note: str = "",
     value_label: str = "",
     prediction_label: str = "prediction",
+    lines_label: str = "predicted lines",
 ) -> Path:
     """A simulated state with a predicted one drawn over it as a red wire frame, in two views.
 
-    The simulated state is shaded (coloured by its ``face_values`` when given); the prediction's mesh
-    edges are drawn on top of it, so both stay visible where they part. The views are
+    The simulated state is shaded (coloured by its ``face_values`` when given); the prediction's outlines
+    (panel and handles, thick) and its panel's inner mesh edges (thin) are drawn on top of it, so both
+    stay visible where they part. The views are
     :data:`OVERLAY_VIEWS`: the shared 3D view and the side view along x.
 
     Args:
         state: the simulated state, a dict as in :func:`plot_states`.
-        prediction: the predicted state: ``panel`` ((n, 3) vertices [mm], (m, 3) faces) and optional
-            ``handles``.
+        prediction: the predicted state: ``panel`` ((n, 3) vertices [mm], (m, 3) faces), optional
+            ``handles`` (the same) and ``lines`` ((k, 3) polylines [mm], drawn dashed: a pseudocrease).
         note: a line printed under the title (e.g. the distance between the two).
 
     Returns:
@@ -125,14 +127,20 @@ def plot_overlay(
     """
     target = output_path(path_png, [".png"])
     simulated = _checked_state(state, 0)
-    predicted = _checked_state({"name": prediction_label, **prediction}, 1)
+    predicted = _checked_state(
+        {"name": prediction_label, "panel": prediction["panel"], "handles": prediction.get("handles", [])}, 1
+    )
     norm = (
         Normalize(*_value_range([simulated["face_values"]])) if simulated["face_values"] is not None else None
     )
     both = np.vstack([_all_vertices(simulated), _all_vertices(predicted)])
     centre = (both.min(axis=0) + both.max(axis=0)) / 2
     half = float(np.ptp(both, axis=0).max()) / 2 or 1.0
-    edges = [_edges(v, f) for v, f in [predicted["panel"], *predicted["handles"]]]
+    panel_inner, panel_outline = _edges(*predicted["panel"])
+    outlines = [panel_outline] + [_edges(v, f)[1] for v, f in predicted["handles"]]
+    lines = [
+        _polyline3(line, f"prediction['lines'][{i}]") for i, line in enumerate(prediction.get("lines", []))
+    ]
 
     fig = Figure(figsize=(2 * _SUBPLOT_SIZE_IN + 1.5, _SUBPLOT_SIZE_IN + 1.0))
     FigureCanvasAgg(fig)
@@ -141,16 +149,29 @@ def plot_overlay(
         ax = fig.add_subplot(1, len(OVERLAY_VIEWS), i + 1, projection="3d", computed_zorder=False)
         _draw(ax, simulated, norm)
         ax.add_collection3d(
-            Line3DCollection(np.vstack(edges), colors=OVERLAY_COLOR, linewidths=0.35, alpha=0.8, zorder=5)
+            Line3DCollection(panel_inner, colors=OVERLAY_COLOR, linewidths=0.2, alpha=0.45, zorder=5)
         )
+        ax.add_collection3d(
+            Line3DCollection(np.vstack(outlines), colors=OVERLAY_COLOR, linewidths=1.2, zorder=6)
+        )
+        for line in lines:
+            ax.plot(*line.T, color=OVERLAY_COLOR, linestyle="--", linewidth=1.6, zorder=7)
         _frame(ax, centre, half)
         ax.view_init(**view)
+        if view["azim"] == 0.0 and view["elev"] == 0.0:  # along x: its axis is seen end on
+            ax.set_xticks([])
+            ax.set_xlabel("")
     fig.legend(
         handles=[
             Patch(
                 facecolor=PANEL_COLOR if norm is None else colormaps[COLORMAP](0.6), label=simulated["name"]
             ),
             Line2D([], [], color=OVERLAY_COLOR, linewidth=1.0, label=predicted["name"]),
+            *(
+                [Line2D([], [], color=OVERLAY_COLOR, linestyle="--", linewidth=1.6, label=lines_label)]
+                if lines
+                else []
+            ),
         ],
         loc="lower center",
         ncols=2,
@@ -164,11 +185,11 @@ def plot_overlay(
     return target
 
 
-def _edges(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """The mesh's edges once each, as (k, 2, 3) segments."""
-    pairs = np.vstack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    pairs = np.unique(np.sort(pairs, axis=1), axis=0)
-    return vertices[pairs]
+def _edges(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh's edges once each as (k, 2, 3) segments: (inner edges, boundary edges)."""
+    pairs = np.sort(np.vstack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    unique, count = np.unique(pairs, axis=0, return_counts=True)
+    return vertices[unique[count > 1]], vertices[unique[count == 1]]
 
 
 def plot_pattern(
@@ -285,6 +306,13 @@ def _surface(surface: Surface, name: str) -> Surface:
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0 or faces.max() >= len(vertices):
         raise ValueError(f"{name}: faces must be a non-empty (m, 3) array of vertex indices")
     return vertices.astype(float), faces.astype(np.int64)
+
+
+def _polyline3(points: np.ndarray, name: str) -> np.ndarray:
+    array = np.asarray(points, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 3 or len(array) < 2:
+        raise ValueError(f"{name} must be a (k, 3) polyline, got shape {array.shape}")
+    return array
 
 
 def _polyline(points: np.ndarray, name: str) -> np.ndarray:

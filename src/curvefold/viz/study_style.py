@@ -229,12 +229,13 @@ def draw_curve(
     width: float = 2.2,
     marker: str | None = None,
     filled: bool = True,
+    mirror_thin: bool = True,
 ) -> None:
     """A connected curve (k, 2) or (k, 3) coloured by branch name, stable solid, unstable dashed and
-    lighter; 1′ thinner and on top. With `marker`, each point is marked (open unless `filled`; 1′ with
-    diamonds)."""
+    lighter; 1′ thinner and on top (unless not `mirror_thin`: where 1 and 1′ do not coincide, as in y–z).
+    With `marker`, each point is marked (open unless `filled`; 1′ with diamonds)."""
     for name, bad, piece in pieces(points, names, unstable_flags):
-        mirror = name == _MIRROR
+        mirror = mirror_thin and name == _MIRROR
         ax.plot(
             *piece.T,
             color=colors[name],
@@ -302,36 +303,45 @@ def draw_jump_arrows(ax: Axes, jumps: Sequence[Record]) -> float:
     return largest
 
 
-def draw_stable_stars(
-    ax: Axes, stable: Sequence[Record], colors: dict[str, str], xkey: str, ykey: str, label: bool = True
-) -> None:
-    for i, state in enumerate(stable):
-        x, y = float(state[xkey]), float(state[ykey])
+def draw_stars(ax: Axes, stable: Sequence[Record], colors: dict[str, str], points: np.ndarray) -> None:
+    """Each stable state a star in its branch colour at its row of `points` (k, 2) or (k, 3); those of
+    1′ smaller and on top, so that a mirror pair at one place shows both. Named in the legend
+    (:func:`star_handles`), not beside the stars, which often share a place (1 and 1′ in Fig. 2E, states
+    at other angles in the y–z trace)."""
+    for state, point in zip(stable, np.asarray(points, dtype=float), strict=True):
+        mirror = state["branch"] == _MIRROR
         ax.plot(
-            x,
-            y,
+            *[[c] for c in point],
             marker="*",
-            markersize=20,
-            color=colors[str(state["branch"])],
+            markersize=12 if mirror else 20,
+            color=colors[state["branch"]],
             markeredgecolor="black",
-            markeredgewidth=0.9,
+            markeredgewidth=0.8,
             linestyle="none",
-            zorder=7,
+            zorder=7.5 if mirror else 7,
         )
-        if not label:
-            continue
-        # Labels alternate above and below, so neighbouring stars do not overwrite each other.
-        ax.annotate(
-            f"{state['branch']}: φ* = {float(state['phi_deg']):.1f}°",
-            (x, y),
-            xytext=(0, 14 if i % 2 == 0 else -16),
-            textcoords="offset points",
-            ha="center",
-            va="bottom" if i % 2 == 0 else "top",
-            fontsize=LEGEND_SIZE,
-            zorder=8,
-            bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "0.7", "alpha": 0.85},
+
+
+def star_handles(stable: Sequence[Record], colors: dict[str, str]) -> list[Line2D]:
+    """One legend entry per stable state: its star, branch, φ* and energy."""
+    return [
+        Line2D(
+            [],
+            [],
+            marker="*",
+            markersize=12,
+            color=colors[s["branch"]],
+            markeredgecolor="black",
+            linestyle="none",
+            label=f"{s['branch']}: φ* = {degrees(s['phi_deg'])}, E = {float(s['energy']):.2f} N·mm",
         )
+        for s in stable
+    ]
+
+
+def degrees(value: float) -> str:
+    """An angle [deg] to one decimal, without a "-0.0"."""
+    return f"{round(float(value), 1) + 0.0:.1f}°"
 
 
 # --- figures and legends ------------------------------------------------------------------------------
@@ -352,14 +362,14 @@ def style_axes(ax: Axes, xlabel: str, ylabel: str, title: str) -> None:
     ax.grid(alpha=0.3)
 
 
-def branch_handles(colors: dict[str, str]) -> list[Line2D]:
+def branch_handles(colors: dict[str, str], mirror_thin: bool = True) -> list[Line2D]:
     return [
         Line2D(
             [],
             [],
             color=color,
             marker="D" if name == _MIRROR else "o",
-            linewidth=2.2 * (MIRROR_WIDTH if name == _MIRROR else 1.0),
+            linewidth=2.2 * (MIRROR_WIDTH if mirror_thin and name == _MIRROR else 1.0),
             label=name,
         )
         for name, color in ordered(colors)
@@ -403,19 +413,6 @@ def arrow_handle(largest: float) -> Line2D:
         markersize=16,
         linestyle="none",
         label=f"snap, width ∝ energy released\n(largest {largest:.3g} N·mm)",
-    )
-
-
-def star_handle() -> Line2D:
-    return Line2D(
-        [],
-        [],
-        color="white",
-        marker="*",
-        markersize=14,
-        markeredgecolor="black",
-        linestyle="none",
-        label="stable state (handle free)",
     )
 
 

@@ -43,11 +43,11 @@ from curvefold.viz.study_style import (
     colors_of,
     column,
     draw_curve,
-    mirror_note,
+    draw_stars,
     new_figure,
     save,
     stability_handles,
-    star_handle,
+    star_handles,
     style_axes,
     unstable,
     value_range,
@@ -144,27 +144,10 @@ def plot_handle_trace(
                     label=f"physical path, {style['label']}",
                 )
             )
-    for state in stable_states:
-        ax.plot(
-            float(state["track_y"]),
-            float(state["track_z"]),
-            marker="*",
-            markersize=18,
-            color="white",
-            markeredgecolor="black",
-            linestyle="none",
-            zorder=6,
-        )
-        ax.annotate(
-            f"{state['branch']}: φ* = {float(state['phi_deg']):.1f}°",
-            (float(state["track_y"]), float(state["track_z"])),
-            xytext=(9, 6),
-            textcoords="offset points",
-            fontsize=LEGEND_SIZE,
-            zorder=7,
-        )
     if stable_states:
-        handles.append(star_handle())
+        colors = colors_of([s["branch"] for s in stable_states])
+        draw_stars(ax, stable_states, colors, np.column_stack([column(stable_states, k) for k in _TRACK]))
+        handles += star_handles(stable_states, colors)
     ax.annotate(
         "start",
         (y[0], z[0]),
@@ -234,23 +217,13 @@ def plot_branches_3d(
             [branch_rows[i]["fold_state"] for i in index],
             [unstable(branch_rows[i]) for i in index],
             colors,
+            mirror_thin=False,
         )
     ax.plot(y, z, phi, color="black", linestyle=":", linewidth=1.0, zorder=4)
     ax.scatter(y, z, phi, c=[colors[r["branch"]] for r in rows], s=9, depthshade=False, zorder=4)
     if stable_states:
         points = np.array([_stable_position(state, rows, y, z, phi) for state in stable_states])
-        ax.scatter(
-            *points.T,
-            marker="*",
-            s=320,
-            c=[colors[s["branch"]] for s in stable_states],
-            edgecolors="black",
-            linewidths=0.8,
-            depthshade=False,
-            zorder=10,
-        )
-        for (sy, sz, sphi), state in zip(points, stable_states, strict=True):
-            ax.text(sy, sz, sphi, f"  {state['branch']}: φ* = {sphi:.1f}°", fontsize=LEGEND_SIZE, zorder=11)
+        draw_stars(ax, stable_states, colors, points)
     ax.set_xlabel("y [mm]", fontsize=LABEL_SIZE, labelpad=8)
     ax.set_ylabel("z [mm]", fontsize=LABEL_SIZE, labelpad=8)
     ax.set_zlabel(PHI_LABEL, fontsize=LABEL_SIZE, labelpad=8)
@@ -262,10 +235,9 @@ def plot_branches_3d(
         *stability_handles(),
         Line2D([], [], color="black", linestyle=":", marker="o", markersize=3, label="physical path"),
     ]
-    if stable_states:
-        styles.append(star_handle())
+    styles += star_handles(stable_states, colors)
     branch_legend = ax.legend(
-        handles=branch_handles(colors) + mirror_note(colors),
+        handles=branch_handles(colors, mirror_thin=False),
         title="branch",
         fontsize=LEGEND_SIZE,
         title_fontsize=LEGEND_SIZE,
