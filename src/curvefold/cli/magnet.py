@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import inspect
 import json
 import math
 import time
@@ -14,6 +15,7 @@ from typing import Annotated
 import typer
 
 from curvefold.cli._common import (
+    PRESET_NAMES,
     ApexOpt,
     ArcsOpt,
     EOpt,
@@ -41,9 +43,7 @@ ROTATION_PNG, WINDOW_PNG = "magnet_rotation.png", "magnet_window.png"
 
 @app.command()
 def magnet(
-    preset: Annotated[str, typer.Argument(help="Preset design (reference, long-hinge, cone-hinge).")] = (
-        "reference"
-    ),
+    preset: Annotated[str, typer.Argument(help=f"Preset design: {', '.join(PRESET_NAMES)}.")] = "reference",
     moment: Annotated[
         float, typer.Option(help="Magnet moment |m| on each handle \\[A·m²] (a 5×2 mm NdFeB disc: ≈ 0.04).")
     ] = 0.05,
@@ -130,6 +130,8 @@ def magnet(
     if window:
         if theta is not None:
             _fail("--theta does not apply with --window (give the robots' θ with --window-theta)")
+        if "theta" not in inspect.signature(PRESETS[preset]).parameters:
+            _fail(f"--window varies θ, which preset '{preset}' does not have")
         try:
             thetas = [float(v) for v in window_theta.split(",")]
         except ValueError:
