@@ -86,10 +86,14 @@ __all__ = [
     "RigOptions",
     "RigPath",
     "RigPoint",
+    "RigRun",
     "RigSnap",
     "build_rig_model",
+    "check_rig_folder",
+    "read_rig_csv",
     "rig_path",
     "rig_summary",
+    "run_rig",
 ]
 
 # the rig's default mesh [mm] when the design does not name one: a 50 mm cycle in 1 mm steps in about a
@@ -236,6 +240,19 @@ class RigRun:
             dict(data.get("design", {})),
             RigOptions.from_dict(data.get("rig", {}), str(path)),
         )
+
+    def as_dict(self) -> dict:
+        return {"preset": self.preset, "design": dict(self.design), "rig": dataclasses.asdict(self.rig)}
+
+    def key(self) -> str:
+        """Hash of the options and the version: a results folder's checkpoint names the run it belongs to."""
+        import hashlib
+        import json
+
+        from curvefold import __version__
+
+        text = json.dumps(self.as_dict(), sort_keys=True, default=float) + "rig" + __version__
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def to_toml(self) -> str:
         from curvefold.studies.run import _toml_value
@@ -448,7 +465,7 @@ class RigPoint:
     branch: str
     direction: str
     visited: bool
-    state: State = field(repr=False)
+    state: State | None = field(repr=False)  # None when read back from a CSV
     next_step: float = 0.0
 
 
@@ -754,3 +771,206 @@ def _peak(p: RigPoint) -> dict:
 def machine_work(points: list[RigPoint]) -> float:
     """∫F du along `points` in their order [N·mm] (the trapezoidal rule; jumps at fixed u add nothing)."""
     return float(sum(0.5 * (a.force + b.force) * (b.u - a.u) for a, b in pairwise(points)))
+
+
+# ----------------------------------------------------------------------------------- results folder
+
+#: the files a rig run writes beside config.toml, checkpoint.jsonl and manifest.json
+RIG_OUTPUTS = ("summary.json", "rig.csv", "rig_force.png", "rig_shapes.png")
+CSV_COLUMNS = (
+    "u_mm",
+    "force_N",
+    "moment_Nmm",
+    "phi_deg",
+    "stable",
+    "branch",
+    "direction",
+    "visited",
+    "energy",
+    "stretching",
+    "bending",
+    "crease",
+)
+
+
+def _folder_plan(run: RigRun, out: Path):
+    """The results folder's plan (:class:`~curvefold.studies.results_folder.ResultsFolder`), with the
+    rig's own output names protected as a run's are: a file of one of those names that no curvefold
+    run listed is refused, not overwritten."""
+    from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
+    from curvefold.studies.results_folder import ResultsFolder
+
+    folder = ResultsFolder(out)
+    checkpoint = Checkpoint(out / CHECKPOINT_NAME, run.key())
+    plan = folder.inspect(checkpoint)
+    foreign = [k for k in plan.kept if k in RIG_OUTPUTS and k not in plan.owned]
+    if foreign:
+        raise ValueError(
+            f"the results folder {out} holds files with the names of a rig run's outputs that no curvefold "
+            f"run lists in its manifest: {', '.join(foreign)}; they are not overwritten: move them, or use "
+            "another --out"
+        )
+    plan.kept = [k for k in plan.kept if k not in plan.owned]
+    return folder, checkpoint, plan
+
+
+def check_rig_folder(run: RigRun, out: Path) -> None:
+    """ValueError for a results folder the rig run would refuse (it is left as it is)."""
+    _folder_plan(run, Path(out))
+
+
+def run_rig(
+    run: RigRun,
+    out: Path,
+    on_point: Callable[[RigPoint], None] | None = None,
+    on_note: Callable[[str], None] | None = None,
+) -> dict:
+    """The rig test of `run` into the results folder `out` (the conventions of `curvefold run`:
+    :mod:`curvefold.studies.results_folder`); returns summary.json's content.
+
+    Writes config.toml, rig.csv (every equilibrium: u, F, moment at the handle, φ, stable, branch,
+    direction, visited, energies), summary.json (:func:`rig_summary`, the fixture, the design, timings),
+    rig_force.png (F–u) and rig_shapes.png (the shapes at the force peaks), manifest.json. The run does
+    not resume: its checkpoint.jsonl holds the options' header only, so that a folder of another run's
+    options is refused, and an interrupted run starts afresh.
+    """
+    import csv
+    import json
+    import time
+
+    from curvefold import __version__
+
+    if not isinstance(run, RigRun):
+        raise ValueError(f"run must be a RigRun, got {type(run).__name__}")
+    run.rig.check()
+    out = Path(out)
+    folder, checkpoint, plan = _folder_plan(run, out)
+    design = run.build_design()
+    started = time.perf_counter()
+    rig = build_rig_model(design, run.rig)
+    folder.prepare(
+        plan, checkpoint, run.to_toml(), {"curvefold_version": __version__, "options": run.as_dict()}
+    )
+    for note in plan.notes():
+        if on_note:
+            on_note(note)
+    path = rig_path(rig, on_point=on_point)
+    elapsed = time.perf_counter() - started
+    summary = {
+        "preset": run.preset,
+        "design": dict(design.parameters),
+        "rig": dataclasses.asdict(run.rig),
+        "bearings_mm": {
+            "bottom": rig.bottom_bearing.tolist(),
+            "top": rig.top_bearing.tolist(),
+            "distance": run.rig.bearing_distance(),
+        },
+        "largest_ideal_rotation_deg": math.degrees(run.rig.initial_angle()),
+        **rig_summary(rig, path),
+        "equilibria": len(path.points),
+        "unknowns": rig.model.reduction.n_q,
+        "wall_time_s": elapsed,
+    }
+    partial = folder.partial_folder(plan)
+    with open(partial / "rig.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(CSV_COLUMNS)
+        for p in path.points:
+            writer.writerow(
+                [
+                    p.u,
+                    p.force,
+                    p.moment,
+                    math.degrees(p.phi),
+                    p.stable,
+                    p.branch,
+                    p.direction,
+                    p.visited,
+                    p.energy,
+                    p.stretching,
+                    p.bending,
+                    p.crease,
+                ]
+            )
+    _write_figures(rig, path, summary, partial, f"{run.preset}: {_design_text(design)}")
+    (partial / "summary.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
+    folder.publish(plan)
+    return summary
+
+
+def _design_text(design: Design) -> str:
+    p = design.parameters
+    return ", ".join(f"{k} = {p[k]:g}" for k in ("R", "theta", "s0", "g", "t") if k in p)
+
+
+def _write_figures(rig: RigModel, path: RigPath, summary: dict, folder: Path, title: str) -> None:
+    from curvefold.studies.run_figures import StablePicture
+    from curvefold.viz.rig_figures import plot_force_displacement
+    from curvefold.viz.states import plot_states
+
+    plot_force_displacement(folder / "rig_force.png", [("simulation", path)], title)
+    peaks = [p for p in path.visited("load")]
+    wanted = [pk["u_mm"] for pk in summary["peaks"] if pk["direction"] == "load"][:3]
+    shown = [min(peaks, key=lambda p, u=u: abs(p.u - u)) for u in wanted] or [
+        max(peaks, key=lambda p: p.force)
+    ]
+    pictures = [
+        StablePicture(
+            {}, rig.hinge, rig.hinge_state(p.state), f"peak: u = {p.u:.2f} mm, F = {p.force:.2f} N"
+        ).panel()
+        for p in shown
+    ]
+    plot_states(
+        folder / "rig_shapes.png",
+        pictures,
+        "shapes at the force peaks",
+        value_label="energy density [N·mm/mm²]",
+    )
+
+
+def read_rig_csv(csv_path: Path, summary_path: Path) -> RigPath:
+    """A rig run's path read back from its rig.csv and summary.json (the points without their states):
+    what the figures need, to draw them again or side by side without solving again."""
+    import csv
+    import json
+
+    snaps = json.loads(Path(summary_path).read_text())["snaps"]
+    path = RigPath()
+    with open(csv_path, newline="") as f:
+        for row in csv.DictReader(f):
+            path.points.append(
+                RigPoint(
+                    float(row["u_mm"]),
+                    float(row["force_N"]),
+                    float(row["moment_Nmm"]),
+                    math.radians(float(row["phi_deg"])),
+                    float(row["energy"]),
+                    float(row["stretching"]),
+                    float(row["bending"]),
+                    float(row["crease"]),
+                    row["stable"] == "True",
+                    row["branch"],
+                    row["direction"],
+                    row["visited"] == "True",
+                    None,
+                )
+            )
+    for s in snaps:
+        path.snaps.append(
+            RigSnap(
+                s["u_mm"],
+                s["u_after_mm"],
+                s["force_before_N"],
+                s["force_after_N"],
+                math.radians(s["phi_before_deg"]),
+                math.radians(s["phi_after_deg"]),
+                s["from_branch"],
+                s["to_branch"],
+                s["energy_before"],
+                s["energy_after"],
+                s["direction"],
+                s["kind"],
+                s["found_by"],
+            )
+        )
+    return path
