@@ -64,6 +64,7 @@ __all__ = [
     "FieldSnap",
     "Magnet",
     "MagnetHinge",
+    "RampFailed",
     "SelectiveWindow",
     "add_magnet",
     "build_magnet_hinge",
