@@ -1,0 +1,96 @@
+"""The figures every `curvefold run` draws, and the stable states they picture, on a coarse real run."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from curvefold.designs.presets import PRESETS
+from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
+from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run_figures import stable_pictures, state_b, tracked_circle_radius
+
+FIGURES = (
+    "energy_vs_rotation.png",
+    "handle_trace.png",
+    "branches_3d.png",
+    "energy_split.png",
+    "moment.png",
+    "stable_states.png",
+    "state_b_vs_pseudocrease.png",
+)
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    """6 mm mesh, 0 → 20° → 0 without the catalogue: the first snap and stable state A (≈ 20 s)."""
+    out = tmp_path_factory.mktemp("run")
+    options = RunOptions(design={"mesh_size": 6.0}, phi_max_deg=20.0, max_step_deg=2.0, branches=False)
+    summary = run_study(options, out)
+    used = options.resolved()
+    loaded = Checkpoint(out / CHECKPOINT_NAME, used.key()).load()
+    hinge = build_hinge_model(PRESETS[used.preset](**used.design), used.phi_max_deg, used.supports())
+    with (out / "equilibria.csv").open() as f:
+        rows = [
+            {k: v if k in ("direction", "branch") else float(v) for k, v in r.items()}
+            for r in csv.DictReader(f)
+        ]
+    return out, summary, hinge, loaded.path, rows
+
+
+@pytest.mark.slow
+def test_every_run_draws_the_papers_figures(small_run):
+    out, _, _, _, _ = small_run
+    listed = json.loads((out / "manifest.json").read_text())["files"]
+    for name in FIGURES:
+        assert (out / name).is_file(), name
+        assert name in listed
+        with Image.open(out / name) as image:
+            assert min(image.size) > 300
+
+
+@pytest.mark.slow
+def test_the_stable_states_are_pictured_where_they_are(small_run):
+    """The designed state, state A and the folded state are pictured once each, each solved at its φ*:
+    the picture's state has the energy the summary gives (interpolated along the path, or the folded
+    state's own relaxation), and no driving moment there; the designed and the folded states' tracked
+    points lie on the circle of radius 2g (the folded state is the designed one reflected through the
+    bottom crease's plane, which holds the circle's centre, up to its relaxation)."""
+    _, summary, hinge, path, rows = small_run
+    pictures, records = stable_pictures(hinge, path, rows, summary)
+    names = [p.name.split(":")[0] for p in pictures]
+    assert names[0].startswith("designed") and names[-1].startswith("folded")
+    assert len(pictures) == 2 + sum(
+        1 for s in summary["distinct_stable_states"] if not s["branch"].startswith("2")
+    )
+    assert [r["phi_deg"] for r in records] == sorted(r["phi_deg"] for r in records)
+    radius = tracked_circle_radius(hinge)
+    assert radius == 12.0
+    designed, folded = pictures[0], pictures[-1]
+    assert math.hypot(designed.record["track_y"], designed.record["track_z"]) == pytest.approx(
+        radius, abs=1e-9
+    )
+    assert math.hypot(folded.record["track_y"], folded.record["track_z"]) == pytest.approx(radius, abs=0.05)
+    peak = max(abs(r["moment"]) for r in rows)
+    for p in pictures[1:]:
+        energy = p.hinge.model.energy(p.state)
+        assert energy == pytest.approx(p.record["energy"], rel=2e-3), p.name
+        assert abs(p.hinge.moment(p.state)) < 1e-3 * peak, p.name
+        assert math.degrees(p.hinge.phi(p.state)) == pytest.approx(p.record["phi_deg"], abs=1e-6)
+    # state B is the one-crease state at the larger φ*: here the only one, state A
+    b = state_b(pictures)
+    assert b is not None and b.record["branch"] in ("1", "1'")
+    assert b.record["phi_deg"] == max(
+        p.record["phi_deg"] for p in pictures if p.record["branch"] in ("1", "1'")
+    )
+    # both handles are drawn; the bottom one where it was designed
+    panel = designed.panel()
+    assert len(panel["handles"]) == 2
+    bottom_designed = hinge.design.handle_points(hinge.design.states[0])["bottom_handle"]
+    assert np.allclose(panel["handles"][0][0], bottom_designed)
