@@ -100,6 +100,19 @@ def test_magnet_in_the_hinge_model_is_the_dipole_energy(design):
         assert mh.torque(state) == pytest.approx(
             NMM_PER_AM2_T * MOMENT * np.linalg.norm(B) * mh.drive_factor(psi), rel=1e-9
         )
+    # the solver's derivatives carry the couple: the residual's ψ entry is ∂Π/∂ψ and the Hessian's ψ
+    # column is ∂r/∂ψ (central differences, at a state off equilibrium)
+    psi = cols[2]
+    ev = model.evaluate(state, hessian=True)
+    h = 1e-6
+    plus, minus = state.copy(), state.copy()
+    plus.q[psi] += h
+    minus.q[psi] -= h
+    assert ev.residual[psi] == pytest.approx((model.energy(plus) - model.energy(minus)) / (2 * h), rel=1e-6)
+    column = (model.evaluate(plus, False).residual - model.evaluate(minus, False).residual) / (2 * h)
+    assert np.allclose(
+        ev.hessian[:, [psi]].toarray().ravel(), column, rtol=1e-5, atol=1e-6 * np.abs(column).max()
+    )
 
 
 @pytest.fixture(scope="module")
