@@ -144,6 +144,11 @@ def test_critical_field_is_the_rotation_drivens_peak_over_the_drive_factor(desig
     )
     # it snaps off the designed branch at or above the first instability
     assert result.critical_field_mt >= result.first_instability_mt
+    # the robot free to turn both handles: its magnets turn half as far, so its critical field lies
+    # between the held one's and the held one's times ĝ(φ_c)/ĝ(φ_c/2)
+    phi_c = result.first_instability_phi
+    lower = result.first_instability_mt * mh.drive_factor(phi_c) / mh.drive_factor(phi_c / 2)
+    assert lower <= result.free_robot_field_mt <= result.first_instability_mt
 
 
 COARSEST = dict(R=55.0, s0=30.0, g=6.0, t=0.5, handle_width=10.0, mesh_size=6.0)  # the reference, 6 mm
@@ -192,6 +197,7 @@ def test_a_field_along_the_magnets_actuates_nothing(design):
     mh = build_magnet_hinge(design, "y", 20000.0, top=top)
     result = field_ramp(mh, steps=4, release=False)
     assert not result.actuated and result.snaps == [] and result.critical_field_mt is None
+    assert result.free_robot_field_mt is None
     assert result.points[-1].field_mt == pytest.approx(20000.0)
     for p in result.points:
         assert abs(p.phi) < 1e-9 and abs(p.torque) < 1e-9 and p.negative_eigenvalues == 0

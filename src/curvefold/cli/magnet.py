@@ -276,6 +276,11 @@ def _report(summary: dict, window: bool, folder: Path) -> None:
                 "not actuated: the robot stays on its designed branch up to "
                 f"B = {ramp['field_max_mT']:.4g} mT (|m| = {moment:g} A·m²)"
             )
+        if ramp["free_robot_field_mT"] is not None:
+            console.print(
+                "free to turn both handles (each by φ/2), the robot snaps at "
+                f"{ramp['free_robot_field_mT']:.5g} mT"
+            )
         released = ramp.get("released")
         if released is not None:
             console.print(

@@ -21,7 +21,8 @@ rotation path of M(φ) / (|m| ĝ(φ)), ĝ(φ) = ((R(φ) m̂₀) × B̂)·â. A r
 handles, each by about φ/2, so its magnets' angles to the field change half as fast: the factor is
 cos(φ/2) instead of cos φ for magnets perpendicular to the field, and the critical field of the free robot
 differs from the held one by (cos(φ_c/2) − cos φ_c)/cos φ_c at the snap angle φ_c, which
-:class:`FieldRamp` reports (``free_robot_factor``).
+:class:`FieldRamp` reports (``free_robot_factor``), and the free robot's own critical field computed from
+the held robot's equilibria (``free_robot_field_mt``).
 
 :func:`field_ramp` ramps the field by arclength continuation in λ until the limit point (the critical
 field), follows the snap to the state it lands on (as :mod:`curvefold.studies.physical_path` does),
@@ -379,6 +380,11 @@ class FieldRamp:
             actuated up to B_max, said by `actuated`); critical_phi: the handle rotation there [rad].
         first_instability_mt, first_instability_phi: the first loss of stability on loading [mT], [rad]
             (a snap within the designed branch first, on coarse meshes; equal to the above otherwise).
+        free_robot_field_mt: the first loss of stability of the same robot free to turn both handles
+            symmetrically (each by φ/2, so its magnets' torque is |m| B ĝ(φ/2)) [mT]: the largest
+            B ĝ(φ)/ĝ(φ/2) over the held ramp's equilibria up to its first instability (the same shapes
+            carry the same moment M(φ)); None unless the magnets are opposite, normal to the field and
+            to the hinge axis (the symmetric motion is then an equilibrium of the free robot).
         released: the state the robot rests in once the field is off (None without `release`).
         moment_strength: |m| of the top magnet [A·m²]; field_max_mt: B_max.
     """
@@ -391,6 +397,7 @@ class FieldRamp:
     critical_phi: float | None = None
     first_instability_mt: float | None = None
     first_instability_phi: float | None = None
+    free_robot_field_mt: float | None = None
     released: FieldPoint | None = None
 
     @property
@@ -430,6 +437,7 @@ class FieldRamp:
             if self.first_instability_phi is None
             else math.degrees(self.first_instability_phi),
             "free_robot_factor": self.free_robot_factor,
+            "free_robot_field_mT": self.free_robot_field_mt,
             "snaps": [s.record() for s in self.snaps],
             "equilibria": len(self.points),
         }
@@ -618,7 +626,21 @@ def field_ramp(
                 targets.append(0.0)
     if release:
         ramp.released = current
+    ramp.free_robot_field_mt = _free_robot_field(mh, ramp)
     return ramp
+
+
+def _free_robot_field(mh: MagnetHinge, ramp: FieldRamp) -> float | None:
+    """:attr:`FieldRamp.free_robot_field_mt` (None where the symmetric motion is not an equilibrium)."""
+    m = np.asarray(mh.top.moment) / mh.top.strength
+    axis = mh.hinge.handle.axis
+    opposite = mh.bottom is not None and np.allclose(mh.bottom.moment, -np.asarray(mh.top.moment))
+    if not opposite or abs(m @ mh.field_direction) > 1e-9 or abs(m @ axis) > 1e-9:
+        return None
+    if ramp.first_instability_mt is None:
+        return None
+    loading = [p for p in ramp.points if p.direction == "load" and p.field_mt <= ramp.first_instability_mt]
+    return max(p.field_mt * mh.drive_factor(p.phi) / mh.drive_factor(p.phi / 2) for p in loading)
 
 
 # ------------------------------------------------------------------------------- selective actuation
