@@ -1,0 +1,80 @@
+"""`curvefold rig` from the command line: a short coarse test writes its folder; bad options exit 2."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from curvefold.cli import app
+from curvefold.studies.rig import CSV_COLUMNS, RIG_OUTPUTS
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    tmp_path = tmp_path_factory.mktemp("rig")
+    config = tmp_path / "short.toml"
+    config.write_text('preset = "reference"\n\n[design]\nmesh_size = 6.0\n\n[rig]\ntravel_mm = 4.0\n')
+    out = tmp_path / "results"
+    result = runner.invoke(app, ["rig", "--config", str(config), "--step", "0.5", "--out", str(out)])
+    return out, result
+
+
+def test_rig_writes_its_results_folder(short_run):
+    """The config's and the command line's options both reach the run; the CSV, summary, figures,
+    config and manifest are written, and the summary holds the snap the output prints."""
+    out, result = short_run
+    assert result.exit_code == 0, result.output
+    for name in (*RIG_OUTPUTS, "config.toml", "manifest.json"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["rig"]["travel_mm"] == 4.0 and summary["rig"]["step_mm"] == 0.5
+    assert summary["design"]["mesh_size"] == 6.0
+    assert summary["snaps"] and "snap (load" in result.output
+    with open(out / "rig.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert tuple(rows[0]) == CSV_COLUMNS
+    assert max(float(r["force_N"]) for r in rows) == pytest.approx(summary["peak_force_N"])
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert set(RIG_OUTPUTS) <= set(manifest["files"])
+
+
+def test_rig_refuses_a_file_of_its_outputs_it_did_not_write(tmp_path):
+    """A file named like one of the rig's outputs that no run listed is not overwritten."""
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "rig_force.png").write_text("mine")
+    result = runner.invoke(app, ["rig", "--mesh-size", "6", "--travel", "2", "--out", str(out)])
+    assert result.exit_code == 2 and "rig_force.png" in result.output
+    assert (out / "rig_force.png").read_text() == "mine"
+
+
+@pytest.mark.parametrize(
+    ("args", "named"),
+    [
+        (["--offset", "80"], "offset_mm"),
+        (["--travel", "-3"], "travel_mm"),
+        (["--step", "0"], "step_mm"),
+        (["--rest", "wobbly"], "rest must be 'designed' or 'flat'"),
+        (["--travel", "nan"], "travel"),
+        (["--n-arcs", "3"], "does not apply"),
+        (["--travel", "4", "--return-to", "5"], "return_mm"),
+    ],
+)
+def test_rig_bad_options_exit_2_naming_them(tmp_path, args, named):
+    folder = tmp_path / "out"
+    result = runner.invoke(app, ["rig", "--mesh-size", "6", *args, "--out", str(folder)])
+    assert result.exit_code == 2, result.output
+    assert named in result.output and "Traceback" not in result.output
+    assert not folder.exists()  # a bad option writes nothing
+
+
+def test_rig_bad_config_key_is_named(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[rig]\nlever = 3.0\n")
+    result = runner.invoke(app, ["rig", "--config", str(bad), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2 and "unknown options: lever" in result.output
