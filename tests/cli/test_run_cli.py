@@ -103,8 +103,8 @@ def test_each_bad_config_value_exits_2_naming_the_key(tmp_path, toml, key):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--phi-max", "200"], "phi_max_deg must be a number in (0, 180) [deg], got 200.0"),
-        (["--phi-max", "nan"], "phi_max_deg must be a number in (0, 180)"),
+        (["--phi-max", "400"], "phi_max_deg must be a number in (0, 360) [deg], got 400.0"),
+        (["--phi-max", "nan"], "phi_max_deg must be a number in (0, 360)"),
         (
             ["--crease-stiffness", "1", "--crease-rest", "400"],
             "crease_rest_deg must be a number in (−180, 180)",

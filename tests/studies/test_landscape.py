@@ -20,9 +20,10 @@ from curvefold.mechanics import (
 )
 from curvefold.mechanics.deflation import DeflationOptions
 from curvefold.mechanics.minimize import minimize
+from curvefold.studies.branch_names import labeller
 from curvefold.studies.hinge import build_hinge_model
 from curvefold.studies.landscape import Seed, deflated_equilibria, explore_branches
-from curvefold.studies.physical_path import _labeller, perturb, physical_path
+from curvefold.studies.physical_path import perturb, physical_path
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +96,8 @@ def test_branch_points_are_equilibria_with_their_inertia(fine_hinge, mirror_bran
             assert np.linalg.norm(ev.residual) <= 1e-6 * max(ev.force_scale, 1.0)
             assert factorize(ev.hessian).inertia.negative == p.negative_eigenvalues
         assert all(
-            end in ("φ range", "step budget", "closed loop") or end.startswith(("joins", "step size"))
+            end == "closed loop"
+            or end.startswith(("φ range (", "step budget (", "stalled (", "joins", "step size"))
             for end in branch.ends
         )
         for c in branch.critical_points:
@@ -157,7 +159,7 @@ def test_a_temporary_handle_force_moves_branch_1_to_its_mirror(fine_hinge, fine_
     _, _, lower = _relaxed_seed(hinge, fine_design, "pseudocrease-lower")
     towards = np.subtract(hinge.handle_translation(lower.state), hinge.handle_translation(upper.state))
     direction = np.array([0.0, towards[0], towards[1]]) / np.linalg.norm(towards)
-    label = _labeller(hinge, 0.5)
+    label = labeller(hinge)
     pushed = perturb(hinge, upper.state, 20.0 * direction)
     assert label(hinge.fold_angles(pushed)) == "1'"
     assert hinge.model.energy(pushed) == pytest.approx(hinge.model.energy(lower.state), rel=1e-6)
@@ -167,3 +169,28 @@ def test_a_temporary_handle_force_moves_branch_1_to_its_mirror(fine_hinge, fine_
     assert hinge.model.energy(back) == pytest.approx(hinge.model.energy(upper.state), rel=1e-6)
     with pytest.raises(ValueError, match="3 finite numbers"):
         perturb(hinge, upper.state, [1.0, 2.0])
+
+
+def test_a_traced_branch_ends_its_stable_part_at_the_limit_point_where_the_path_snaps(hinge):
+    """Two routes to one limit point: the physical path snaps at the first limit point of the branch it
+    is on (located by the path), and the catalogue, traced from a stable point just before it, turns at
+    a limit point it locates itself at the same angle, one negative eigenvalue appearing there; its
+    stable points all lie on the near side."""
+    path = physical_path(hinge, [12.0], max_step_deg=2.0)
+    snap = next(j for j in path.jumps if j.kind == "limit point")
+    before = [p for p in path.points if p.phi < snap.phi_from - math.radians(0.5)][-1]
+    [branch] = explore_branches(
+        hinge,
+        [Seed(before.state, "before the snap")],
+        (-10.0, 40.0),
+        max_step_deg=2.0,
+        max_points=10,
+        switch_depth=0,
+    )
+    limits = [c for c in branch.critical_points if c["kind"] == "limit" and c["located"]]
+    nearest = min(limits, key=lambda c: abs(c["phi_deg"] - math.degrees(snap.phi_from)))
+    assert nearest["phi_deg"] == pytest.approx(math.degrees(snap.phi_from), abs=0.05)
+    assert sorted(nearest["negative_eigenvalues"]) == [0, 1]
+    stable = [p.phi for p in branch.points if p.negative_eigenvalues == 0]
+    assert max(stable) <= math.radians(nearest["phi_deg"]) + 1e-9
+    assert all(end.startswith(("φ range (", "step budget (", "joins")) for end in branch.ends)

@@ -10,6 +10,7 @@ import pytest
 from curvefold.designs.presets import reference
 from curvefold.mechanics import State, factorize
 from curvefold.mechanics.minimize import minimize
+from curvefold.studies.branch_names import FOLDED_FRACTION
 from curvefold.studies.hinge import build_hinge_model
 from curvefold.studies.physical_path import physical_path
 
@@ -70,3 +71,22 @@ def test_stiffness_is_the_derivative_of_the_moment_along_the_branch(hinge):
     above = physical_path(hinge, [2.05]).points[-1]
     difference = (hinge.moment(above.state) - hinge.moment(below.state)) / (above.phi - below.phi)
     assert hinge.stiffness(at.state) == pytest.approx(difference, rel=1e-3)
+
+
+def test_the_first_snap_leaves_branch_0_for_a_one_crease_branch(hinge, loading_path):
+    """The snap is named from the last stable point before it to where it lands, by measured folds: before
+    it neither crease has reached two thirds of its stretch-free fold (with a margin), after it one has
+    and the other has not — the paper's 0 → 1 (or its mirror 1′)."""
+    biggest = max(loading_path.jumps, key=lambda j: j.released)
+    before = [p for p in loading_path.points if p.phi == biggest.phi_from][-1]
+    landing = next(p for p in loading_path.points if p.phi == biggest.phi_to)
+    stretch_free = hinge.stretch_free_folds()
+    fractions_before = sorted(before.folds[k] / stretch_free[k] for k in stretch_free)
+    fractions_after = sorted(landing.folds[k] / stretch_free[k] for k in stretch_free)
+    assert fractions_before[1] < FOLDED_FRACTION - 0.05
+    assert fractions_after[0] < FOLDED_FRACTION - 0.05 < FOLDED_FRACTION + 0.05 < fractions_after[1]
+    assert (biggest.from_branch, before.branch) == ("0", "0")
+    assert biggest.to_branch == landing.branch and landing.branch in ("1", "1'")
+    # the folded crease names the branch: the top one for "1"
+    top = hinge.design.upper.name
+    assert (landing.folds[top] / stretch_free[top] > FOLDED_FRACTION) == (landing.branch == "1")

@@ -10,7 +10,8 @@ from curvefold.studies.run import RUN_MESH_MM, RunOptions, run_study
 
 
 def _options() -> RunOptions:
-    return RunOptions(design={"mesh_size": 6.0}, phi_max_deg=6.0, max_step_deg=2.0)
+    # a fixed step budget for the catalogue: traced whole (to the handles touching), it takes minutes
+    return RunOptions(design={"mesh_size": 6.0}, phi_max_deg=6.0, max_step_deg=2.0, branch_points=15)
 
 
 class InterruptError(Exception):

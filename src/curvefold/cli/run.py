@@ -177,10 +177,7 @@ def run(
     for col in ("branch", "φ* [deg]", "energy [N·mm]", "U_S", "U_B", "U_C")[: 3 + len(energies)]:
         table.add_column(col, justify="right")
     table.add_column("found on")
-    folded = summary["folded_state"]
     rows = [(s["branch"], s, ", ".join(s["found_on"])) for s in summary["distinct_stable_states"]]
-    if folded["phi_rest_deg"] is not None:
-        rows.append(("2", {**folded, "phi_deg": folded["phi_rest_deg"]}, "the stretch-free state, relaxed"))
     for name, s, found in rows:
         values = (f"{s[k]:.3f}" for k in energies)
         table.add_row(name, f"{s['phi_deg']:.2f}", f"{s['energy']:.3f}", *values, found)
@@ -190,8 +187,29 @@ def run(
             f"snap ({j['direction']}, {j['kind']}): branch {j['from_branch']} → {j['to_branch']} at "
             f"φ = {j['phi_from_deg']:.2f}°, energy released {j['energy_released']:.3f} N·mm"
         )
+    console.print(_route_line(summary["route_to_both_folded"]))
     console.print(
         f"peak moment {summary['peak_moment']:.2f} N·mm/rad; initial stiffness "
         f"{summary['initial_stiffness']:.1f} N·mm/rad²; {summary['equilibria']} equilibria in "
         f"{summary['wall_time_s']:.0f} s; results in [bold]{folder}[/]"
     )
+
+
+def _route_line(route: dict) -> str:
+    """What the path says about reaching both creases folded (summary's route_to_both_folded)."""
+    if not route["reached"]:
+        return (
+            f"both creases folded: not reached by rotation up to φ = {route['phi_max_deg']:.1f}° (loading "
+            f"stays on branches {', '.join(route['branches_on_loading'])}); drive further with --phi-max"
+        )
+    text = (
+        f"both creases folded: reached by rotation, snap {route['from_branch']} → 2 at "
+        f"φ = {route['snap_phi_deg']:.2f}° ({route['energy_released']:.2f} N·mm released); barrier from the "
+        f"start {route['barrier_from_start']:.2f} N·mm"
+    )
+    if "barrier_from_last_state" in route:
+        last = route["last_state_before"]
+        text += (
+            f", from the stable state at {last['phi_deg']:.2f}° {route['barrier_from_last_state']:.2f} N·mm"
+        )
+    return text

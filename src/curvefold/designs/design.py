@@ -40,7 +40,7 @@ from curvefold.geometry.meshing import (
     mesh_flat_region,
 )
 from curvefold.geometry.panel import HandleRegion, PanelRegion, handle_region, panel_between
-from curvefold.geometry.rigid import apply, fit_rigid_motion, signed_rotation_angle
+from curvefold.geometry.rigid import apply, fit_rigid_motion, rotation_about_axis, signed_rotation_angle
 from curvefold.geometry.surfaces import DevelopableSurface
 from curvefold.geometry.symmetric_meshing import mirrored_panel_mesh
 
@@ -363,6 +363,46 @@ class Design:
 
         return [(to_3d(m.vertices), m.faces, m.vertices) for m in self._check_mesh(part, band)]
 
+    def _handle_contact(self, state: StretchFreeState, thickness: float) -> tuple[int, float]:
+        """Edge-face crossings and overlap volume [mm³] of the two handles (tabs of `thickness`) in `state`:
+        nothing is shared between them, so every contact counts."""
+        bottom, top = (h.name for h in self.handles)
+        a_parts, b_parts = self._placed(state, bottom), self._placed(state, top)
+        crossings = sum(surface_crossings(p, f, q, g) for p, f, _ in a_parts for q, g, _ in b_parts)
+        volume = sum(
+            solid_contact(slab(p, f, thickness), slab(q, g, thickness)).volume
+            for p, f, _ in a_parts
+            for q, g, _ in b_parts
+        )
+        return crossings, volume
+
+    @cached_property
+    def handle_contact_rotation(self) -> float | None:
+        """The smallest rotation φ [rad] in (0, 2π) of the driven handle, turned rigidly about the hinge
+        axis from its designed pose, at which it meets the fixed handle (both tabs of the sheet's
+        thickness, on the check tessellation), to 0.1°; None if they never meet. The panel is left out:
+        this bounds the rotations a hinge can be driven to, as the handles' own geometry allows."""
+        point, axis = self.hinge_axis
+        bottom, top = (h.name for h in self.handles)
+        scale = self.thickness**3 * _VOLUME_TOL
+
+        def meet(phi: float) -> bool:
+            poses = {bottom: np.eye(4), top: rotation_about_axis(point, axis, phi)}
+            state = StretchFreeState("turned", self.states[0].panel_points, poses, phi, self.route)
+            crossings, volume = self._handle_contact(state, self.thickness)
+            return crossings > 0 or volume > scale
+
+        step = math.radians(5.0)
+        grid = np.arange(step, 2 * math.pi, step)
+        hit = next((k for k, phi in enumerate(grid) if meet(phi)), None)
+        if hit is None:
+            return None
+        lo, hi = (grid[hit - 1] if hit else 0.0), grid[hit]
+        while hi - lo > math.radians(0.1):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if meet(mid) else (mid, hi)
+        return float(hi)
+
     def intersections(self, state: StretchFreeState, handle_thickness: float | None = None) -> list[str]:
         """Where `state` passes through itself or where two parts meet (empty when it is free of both).
 
@@ -387,14 +427,7 @@ class Design:
                 found.append(f"the panel passes through itself ({crossings} edge-face crossings)")
         bottom, top = (h.name for h in self.handles)
         scale = t**3 * _VOLUME_TOL
-        # the two handles: nothing is shared, every contact counts
-        a_parts, b_parts = self._placed(state, bottom), self._placed(state, top)
-        crossings = sum(surface_crossings(p, f, q, g) for p, f, _ in a_parts for q, g, _ in b_parts)
-        volume = sum(
-            solid_contact(slab(p, f, thick), slab(q, g, thick)).volume
-            for p, f, _ in a_parts
-            for q, g, _ in b_parts
-        )
+        crossings, volume = self._handle_contact(state, thick)
         if crossings or volume > scale:
             found.append(_contact_message(top, bottom, crossings, volume))
         # the panel and each handle, away from their shared crease

@@ -16,7 +16,7 @@ of inertia are located (:func:`curvefold.mechanics.branching.detect_critical_poi
 the branches leaving it along the critical mode are switched to
 (:func:`curvefold.mechanics.branching.switch_branch`) in both directions and traced in turn.
 
-Each point carries its fold state (:func:`curvefold.studies.physical_path.fold_label`), so a curve is
+Each point carries its fold state (:mod:`curvefold.studies.branch_names`), so a curve is
 named by the fold states it passes through in order: "0→2" is the symmetric curve that starts unfolded
 and ends with both creases folded.
 
@@ -47,8 +47,9 @@ from curvefold.mechanics import (
 )
 from curvefold.mechanics.branching import CriticalPoint, detect_critical_points, switch_branch
 from curvefold.mechanics.deflation import DeflationDidNotConverge, DeflationOptions, deflated_solve
+from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import HingeModel
-from curvefold.studies.physical_path import LOCATE, _labeller
+from curvefold.studies.physical_path import LOCATE
 
 __all__ = ["Branch", "BranchPoint", "DeflatedEquilibrium", "Seed", "deflated_equilibria", "explore_branches"]
 
@@ -160,8 +161,8 @@ def explore_branches(
     seeds: list[Seed],
     phi_range_deg: tuple[float, float],
     max_step_deg: float = 4.0,
-    max_points: int = 60,
-    fold_fraction: float = 0.5,
+    max_points: int | None = None,
+    fold_fraction: float = FOLDED_FRACTION,
     join_tolerance: float = 0.1,
     switch_depth: int = 1,
     on_branch: Callable[[Branch], None] | None = None,
@@ -173,7 +174,9 @@ def explore_branches(
         seeds: stable equilibria of `hinge.model` to start from, in order.
         phi_range_deg: the angles [deg] between which branches are traced.
         max_step_deg: the largest change of φ in one continuation step [deg].
-        max_points: the step budget in each direction from a seed.
+        max_points: the step budget in each direction from a seed; None: renewed while the branch keeps
+            moving in φ (`STALL_DEG` in `BUDGET_CHUNK` steps), up to `BUDGET_CAP` steps; a number:
+            that many steps, not renewed.
         fold_fraction: fold-state threshold as a fraction of the stretch-free folds (branch names).
         join_tolerance: distance to a traced polyline, relative to its local segment length, below
             which a point is on that branch.
@@ -182,7 +185,7 @@ def explore_branches(
         done: branches already traced (from a checkpoint); their seeds are not traced again.
     """
     model = hinge.model
-    label = _labeller(hinge, fold_fraction)
+    label = labeller(hinge, fold_fraction)
     q_scale = equilibrium_point(model, model.initial_state()).q_scale
     catalogue = _Catalogue(q_scale, join_tolerance)
     branches = list(done or [])
@@ -195,7 +198,7 @@ def explore_branches(
         ds_min=1e-6,
         lam_step_max=math.radians(max_step_deg) / hinge.phi_max,
         max_correction=0.5,
-        max_steps=max_points,
+        max_steps=BUDGET_CAP if max_points is None else max_points,
         lam_min=lam_lo,
         lam_max=lam_hi,
     )
@@ -254,6 +257,7 @@ def _trace(
         first = PathPoint(start.lam, state, 0, 0, 0, start.inertia, {}, tangent, 0, q_scale)
         points, end = [], "step budget"
         steps = follow(model, first, options, hinge.probes, on_unstable="ignore")
+        renew = _Budget(hinge, first.lam, options.max_steps < BUDGET_CAP)
         origin = _scaled(state, q_scale)
         travelled = 0.0
         previous = origin
@@ -261,11 +265,12 @@ def _trace(
             try:
                 p = next(steps)
             except StopIteration as stop:
-                end = {"load factor limit reached": "φ range", "max_steps reached": "step budget"}.get(
-                    stop.value, stop.value
-                )
+                end = _end_reason(hinge, stop.value, points[-1] if points else first, options)
                 break
             points.append(p)
+            if renew.stalled(p.lam):
+                end = f"stalled (φ moved under {STALL_DEG:g}° in {BUDGET_CHUNK} steps; {len(points)} steps)"
+                break
             y = _scaled(p.state, q_scale)
             travelled += float(np.linalg.norm(y - previous))
             previous = y
@@ -304,6 +309,41 @@ def _trace(
         for c in critical
     ]
     return branch, [c for c in critical if c.kind == "bifurcation"]
+
+
+# the catalogue's step budget per side of a branch: renewed while the branch keeps moving in φ, by at
+# least STALL_DEG over the last BUDGET_CHUNK steps (a branch crawling slower, through a cascade of
+# wrinkles, stops), up to BUDGET_CAP steps
+BUDGET_CHUNK = 30
+BUDGET_CAP = 400
+STALL_DEG = 1.0
+
+
+class _Budget:
+    """The renewing step budget of one side of a branch (never stalls with a fixed budget: `follow`
+    counts that one)."""
+
+    def __init__(self, hinge: HingeModel, lam: float, fixed: bool) -> None:
+        self.lam, self.fixed = lam, fixed
+        self.stall = math.radians(STALL_DEG) / hinge.phi_max
+        self.moves: list[float] = []
+
+    def stalled(self, lam: float) -> bool:
+        self.moves.append(abs(lam - self.lam))
+        self.lam = lam
+        recent = self.moves[-BUDGET_CHUNK:]
+        return not self.fixed and len(recent) == BUDGET_CHUNK and sum(recent) < self.stall
+
+
+def _end_reason(hinge: HingeModel, reason: str, last: PathPoint, options: ContinuationOptions) -> str:
+    """Why a side of a branch stopped, in the catalogue's words: the end of the φ range it left (with
+    the angle), the step budget it spent (with its size), or the continuation's own reason."""
+    if reason == "load factor limit reached":
+        lam = options.lam_max if last.lam > 0.5 * (options.lam_min + options.lam_max) else options.lam_min
+        return f"φ range ({math.degrees(hinge.phi_offset + lam * hinge.phi_max):.1f}°)"
+    if reason == "max_steps reached":
+        return f"step budget ({options.max_steps} steps)"
+    return reason
 
 
 def _switched(
@@ -355,7 +395,7 @@ def deflated_equilibria(
     known: list[State],
     branches: list[Branch] = (),
     modes: int = 3,
-    fold_fraction: float = 0.5,
+    fold_fraction: float = FOLDED_FRACTION,
     join_tolerance: float = 0.1,
     options: DeflationOptions | None = None,
 ) -> list[DeflatedEquilibrium]:
@@ -366,7 +406,7 @@ def deflated_equilibria(
     matched against `branches` (the branch holding it, or None: a solution no traced branch reaches).
     """
     model = hinge.model
-    label = _labeller(hinge, fold_fraction)
+    label = labeller(hinge, fold_fraction)
     q_scale = equilibrium_point(model, model.initial_state()).q_scale
     catalogue = _Catalogue(q_scale, join_tolerance)
     for b in branches:

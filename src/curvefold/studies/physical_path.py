@@ -15,8 +15,8 @@ A small state machine over (stable equilibrium, branch label):
   is recorded and following resumes on the new branch. A landing that releases (next to) no energy is a
   stable branch leaving a supercritical bifurcation, not a snap: it is kept as the next point.
 
-Branches are labelled by their fold state (see :func:`fold_label`), so the loading and unloading paths
-share names.
+Branches are labelled by their fold state (:mod:`curvefold.studies.branch_names`), so the loading and
+unloading paths and the branch catalogue share names.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from curvefold.mechanics import (
 )
 from curvefold.mechanics.branching import LocateOptions, locate_critical_point
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
+from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 
 __all__ = [
@@ -49,7 +50,6 @@ __all__ = [
     "Jump",
     "PathFollowingFailed",
     "PhysicalPath",
-    "fold_label",
     "perturb",
     "physical_path",
 ]
@@ -116,21 +116,6 @@ class PathFollowingFailed(RuntimeError):  # noqa: N818  (the name says what happ
     """The continuation could not go on (no converged step down to the smallest step)."""
 
 
-def fold_label(folds: dict[str, float], lower: str, upper: str, thresholds: dict[str, float]) -> str:
-    """Branch name from the fold state: "0" none folded, "1" top, "1'" bottom, "2" both.
-
-    A crease counts as folded when its mean fold exceeds its entry in `thresholds` [rad]."""
-    top, bottom = folds[upper] > thresholds[upper], folds[lower] > thresholds[lower]
-    return {(False, False): "0", (True, False): "1", (False, True): "1'", (True, True): "2"}[(top, bottom)]
-
-
-def _labeller(hinge: HingeModel, fraction: float) -> Callable[[dict[str, float]], str]:
-    """Folds → branch name, with each crease's threshold a fraction of its stretch-free fold."""
-    thresholds = {k: fraction * v for k, v in hinge.stretch_free_folds().items()}
-    lower, upper = hinge.design.lower.name, hinge.design.upper.name
-    return lambda folds: fold_label(folds, lower, upper, thresholds)
-
-
 def _jump(hinge: HingeModel, before: Equilibrium, after: Equilibrium, kind: str) -> Jump:
     return Jump(
         before.phi,
@@ -170,6 +155,21 @@ def _equilibrium(
         state,
         crease=float(fe.crease.sum()),
     )
+
+
+# a landing past a bifurcation that releases less than this fraction of the work M·Δφ over the release
+# step is the stable branch leaving a supercritical pitchfork: its release vanishes as Δφ², a snap's does not
+SUPERCRITICAL_RELEASE = 0.1
+
+
+def _is_snap(jump: Jump) -> bool:
+    """Whether a landing is a snap, not the path going on: it releases energy (1e-4 of the energy), and
+    past a bifurcation more than a supercritical branch would (`SUPERCRITICAL_RELEASE`)."""
+    released = jump.released
+    if released <= 1e-4 * max(abs(jump.energy_before), 1.0):
+        return False
+    work = abs(jump.moment_before * (jump.phi_to - jump.phi_from))
+    return not (jump.kind == "bifurcation" and released < SUPERCRITICAL_RELEASE * work)
 
 
 # critical points are located to 1 % of the step that crossed them (≈ 0.02° of φ), a tenth of the
@@ -213,7 +213,12 @@ def _snap(hinge: HingeModel, state: State, mode: NDArray[np.float64], lam: float
             state,
             [],
         )
-    return min(landings, key=lambda r: r.energy).state
+    lowest = min(r.energy for r in landings)
+    # mirror-image landings of a symmetric hinge have equal energies to round-off: which one the lower
+    # energy picks would then change from run to run, so take the one with the top crease folded more
+    tied = [r for r in landings if r.energy - lowest <= 1e-9 * max(abs(lowest), 1.0)]
+    top = hinge.design.upper.name
+    return max(tied, key=lambda r: hinge.fold_angles(r.state)[top]).state
 
 
 def _at_target(hinge: HingeModel, before: PathPoint, after: PathPoint, lam: float) -> State:
@@ -256,7 +261,7 @@ def physical_path(
     phi_targets_deg: np.ndarray,
     phi_tol_deg: float = 0.05,
     max_step_deg: float = 2.0,
-    fold_fraction: float = 0.5,
+    fold_fraction: float = FOLDED_FRACTION,
     on_point: Callable[[Equilibrium], None] | None = None,
     on_jump: Callable[[Jump], None] | None = None,
     on_target: Callable[[int], None] | None = None,
@@ -270,7 +275,7 @@ def physical_path(
         phi_tol_deg: how far beyond a critical point the structure is released to snap [deg].
         max_step_deg: the largest angle step along a branch [deg].
         fold_fraction: a crease counts as folded when its mean fold exceeds this fraction of its
-            stretch-free fold (branch names, :func:`fold_label`).
+            stretch-free fold (branch names, :mod:`curvefold.studies.branch_names`).
         on_point, on_jump: called with every accepted equilibrium and every snap (progress, saving).
         on_target: called with the number of targets reached, each time one is.
         resume: a path already partly traced (from a checkpoint) to continue.
@@ -285,7 +290,7 @@ def physical_path(
     """
     model = hinge.model
     path = resume if resume is not None else PhysicalPath()
-    label = _labeller(hinge, fold_fraction)
+    label = labeller(hinge, fold_fraction)
     if not path.points:
         start = minimize(model, model.initial_state())
         path.points.append(_equilibrium(hinge, start.state, 0, "load", label))
@@ -345,7 +350,7 @@ def physical_path(
                         lam = lam_target
                     landed = _equilibrium(hinge, _snap(hinge, critical, mode, lam), 0, direction, label)
                     jump = _jump(hinge, marginal, landed, kind)
-                    if jump.released > 1e-4 * max(abs(marginal.energy), 1.0):
+                    if _is_snap(jump):
                         path.jumps.append(jump)
                         if on_jump:
                             on_jump(jump)

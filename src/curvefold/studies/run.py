@@ -46,10 +46,12 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from curvefold import __version__
+from curvefold.designs.design import Design
 from curvefold.designs.presets import PRESETS
 from curvefold.io.meshes import write_surface_mesh
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
-from curvefold.studies.folded_state import folded_rest_state
+from curvefold.studies.branch_names import FOLDED_FRACTION
+from curvefold.studies.folded_state import FoldedRest, folded_rest_state
 from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
 from curvefold.studies.landscape import Branch, BranchPoint, Seed, deflated_equilibria, explore_branches
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
@@ -89,7 +91,8 @@ class RunOptions:
             through the path's snaps, the stretch-free folded state and the pseudocrease models, both
             ways through its limit points, with branch switching at bifurcations. Default (None): on,
             except with `quick`.
-        branch_step_deg, branch_points: largest φ step and step budget per direction of that tracing.
+        branch_step_deg, branch_points: largest φ step and step budget per direction of that tracing
+            (None: three crossings of the catalogue's φ range at the largest step, at least 30).
         deflation: also search, by deflated Newton, for other equilibria at the angle of each stable
             state (:func:`curvefold.studies.landscape.deflated_equilibria`); slow, off by default.
         perturbations: temporary forces on the driven handle, each a table ``{phi_deg, direction,
@@ -109,10 +112,10 @@ class RunOptions:
     handle: str = "planar"
     crease_stiffness: float = 0.0
     crease_rest_deg: float = 0.0
-    fold_fraction: float = 0.5
+    fold_fraction: float = FOLDED_FRACTION
     branches: bool | None = None
     branch_step_deg: float = 5.0
-    branch_points: int = 30
+    branch_points: int | None = None
     deflation: bool = False
     perturbations: list = field(default_factory=list)
     quick: bool = False
@@ -205,7 +208,7 @@ def _number(**bounds) -> object:
 class _PerturbationSchema(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
-    phi_deg: _number(gt=0.0, lt=180.0)
+    phi_deg: _number(gt=0.0, lt=360.0)
     direction: Literal["load", "unload"]
     force: Annotated[list[_Finite], Field(min_length=3, max_length=3)]
 
@@ -215,7 +218,7 @@ class _RunSchema(BaseModel):
 
     preset: str = "reference"
     design: dict[str, int | float] = {}
-    phi_max_deg: _number(gt=0.0, lt=180.0) = 110.0
+    phi_max_deg: _number(gt=0.0, lt=360.0) = 110.0
     max_step_deg: _number(gt=0.0, le=MAX_STEP_DEG) = 2.0
     phi_tol_deg: _number(gt=0.0) = 0.05
     rest: Literal["designed", "flat"] = "designed"
@@ -223,10 +226,10 @@ class _RunSchema(BaseModel):
     handle: Literal["planar", "free"] = "planar"
     crease_stiffness: _number(ge=0.0) = 0.0
     crease_rest_deg: _number(gt=-180.0, lt=180.0) = 0.0
-    fold_fraction: _number(gt=0.0, lt=1.0) = 0.5
+    fold_fraction: _number(gt=0.0, lt=1.0) = FOLDED_FRACTION
     branches: bool | None = None
     branch_step_deg: _number(gt=0.0, le=MAX_STEP_DEG) = 5.0
-    branch_points: Annotated[int, Field(ge=1, le=MAX_BRANCH_POINTS)] = 30
+    branch_points: Annotated[int, Field(ge=1, le=MAX_BRANCH_POINTS)] | None = None
     deflation: bool = False
     perturbations: list[_PerturbationSchema] = []
     quick: bool = False
@@ -236,7 +239,7 @@ class _RunSchema(BaseModel):
 ALLOWED = {
     "preset": f"one of: {', '.join(PRESETS)}",
     "design": "a table of the preset's design parameters, e.g. [design] theta = 70.0",
-    "phi_max_deg": "a number in (0, 180) [deg]",
+    "phi_max_deg": "a number in (0, 360) [deg]",
     "max_step_deg": f"a number in (0, {MAX_STEP_DEG:g}] [deg]",
     "phi_tol_deg": "a number in (0, max_step_deg) [deg]",
     "rest": "'designed' or 'flat'",
@@ -363,50 +366,99 @@ def _check_relations(o: _RunSchema) -> None:
 PSEUDOCREASE_BRANCHES = {"1": "upper", "1'": "lower"}
 
 
+_STATE_VALUES = ("phi_deg", "energy", "stretching", "bending", "crease", "y", "z", "track_y", "track_z")
+
+
+def _zero_moment(first: dict, second: dict) -> dict | None:
+    """The stable state between two neighbouring points where M crosses zero upwards in φ, its values
+    interpolated linearly; None where it does not."""
+    a, b = sorted((first, second), key=lambda r: r["phi_deg"])
+    if not (a["moment"] < 0 <= b["moment"] or a["moment"] <= 0 < b["moment"]):
+        return None
+    w = -a["moment"] / (b["moment"] - a["moment"])
+    return {k: a[k] + w * (b[k] - a[k]) for k in _STATE_VALUES if k in a}
+
+
 def _stable_states(rows: list[dict]) -> list[dict]:
     """Zero crossings of M with dM/dφ > 0 along each run of one branch and direction (module docstring)."""
     states = []
     for first, second in pairwise(rows):
         if first["branch"] != second["branch"] or first["direction"] != second["direction"]:
             continue
-        a, b = sorted((first, second), key=lambda r: r["phi_deg"])
-        if a["moment"] < 0 <= b["moment"] or (a["moment"] <= 0 < b["moment"]):
-            w = -a["moment"] / (b["moment"] - a["moment"])
-            state = {
-                k: a[k] + w * (b[k] - a[k])
-                for k in ("phi_deg", "energy", "stretching", "bending", "crease")
-                + ("y", "z", "track_y", "track_z")
-            }
-            state.update(branch=a["branch"], direction=a["direction"])
-            states.append(state)
+        state = _zero_moment(first, second)
+        if state is not None:
+            states.append({**state, "branch": first["branch"], "direction": first["direction"]})
     # the unloaded start is stable at φ = 0 with M = 0 by construction
     return states
 
 
-# stable states of one branch found on loading and on unloading within this angle are one state
+def _catalogue_stable_states(branch_rows: list[dict]) -> list[dict]:
+    """The same zero crossings along each catalogue curve, between neighbouring stable points of one fold
+    state; ``found`` names the curve."""
+    states = []
+    for first, second in pairwise(branch_rows):
+        if (
+            first["branch"] != second["branch"]
+            or first["fold_state"] != second["fold_state"]
+            or first["negative_eigenvalues"]
+            or second["negative_eigenvalues"]
+        ):
+            continue
+        state = _zero_moment(first, second)
+        if state is not None:
+            states.append({**state, "branch": first["fold_state"], "found": f"catalogue ({first['branch']})"})
+    return states
+
+
+def _folded_finding(folded: FoldedRest) -> list[dict]:
+    """The relaxed stretch-free folded state as a finding of a stable state (none where it was not found)."""
+    if folded.phi_rest_deg is None:
+        return []
+    values = {k: getattr(folded, k) for k in ("energy", "stretching", "bending", "crease")}
+    return [{"phi_deg": folded.phi_rest_deg, **values, "branch": folded.branch, "found": FOLDED_FINDING}]
+
+
+FOLDED_FINDING = "the stretch-free state, relaxed"
+
+# findings of one branch within this angle are one stable state
 SAME_STATE_DEG = 0.5
 
 
+# ... and whose energies agree to this fraction: two both-folded states 0.4° apart on the reference
+# (the relaxed stretch-free state, 8.35 N·mm, and the one unloading reaches after the snap onto branch
+# 2, 9.32 N·mm) are different states
+SAME_STATE_ENERGY = 0.01
+
+
+def _same_state(a: dict, b: dict, tol_deg: float) -> bool:
+    return (
+        a["branch"] == b["branch"]
+        and abs(a["phi_deg"] - b["phi_deg"]) <= tol_deg
+        and abs(a["energy"] - b["energy"]) <= SAME_STATE_ENERGY * max(abs(a["energy"]), abs(b["energy"]), 1.0)
+    )
+
+
 def distinct_stable_states(stable: list[dict], tol_deg: float = SAME_STATE_DEG) -> list[dict]:
-    """The stable states of the unloaded shell once each: those of one branch within `tol_deg` of each
-    other (loading and unloading usually find the same state) are merged, in order of φ*. Each keeps the
-    values of its first finding (loading before unloading) and lists ``found_on`` (the directions it was
-    found on) and ``phi_spread_deg`` (the largest difference in φ* between its findings)."""
+    """The stable states of the unloaded shell once each, in order of φ*: findings of one branch within
+    `tol_deg` of each other, with energies within `SAME_STATE_ENERGY`, are merged (loading, unloading,
+    the branch catalogue and the relaxed folded state usually find the same state). Each finding names
+    where it was found in ``found`` (or, on the physical path, ``direction``). Each merged state keeps
+    the values of its first finding and lists ``found_on`` (where it was found, in order) and
+    ``phi_spread_deg`` (the largest difference in φ* between its findings)."""
     merged: list[dict] = []
     for s in stable:
-        same = next(
-            (m for m in merged if m["branch"] == s["branch"] and abs(m["phi_deg"] - s["phi_deg"]) <= tol_deg),
-            None,
-        )
+        found = s.get("found", s.get("direction"))
+        same = next((m for m in merged if _same_state(m, s, tol_deg)), None)
         if same is None:
-            merged.append({**s, "found_on": [s["direction"]], "phi_spread_deg": 0.0, "_phis": [s["phi_deg"]]})
+            fresh = {k: v for k, v in s.items() if k not in ("direction", "found")}
+            merged.append({**fresh, "found_on": [found], "phi_spread_deg": 0.0, "_phis": [s["phi_deg"]]})
         else:
-            if s["direction"] not in same["found_on"]:
-                same["found_on"].append(s["direction"])
+            if found not in same["found_on"]:
+                same["found_on"].append(found)
             same["_phis"].append(s["phi_deg"])
             same["phi_spread_deg"] = max(same["_phis"]) - min(same["_phis"])
     for m in merged:
-        del m["_phis"], m["direction"]
+        del m["_phis"]
     return sorted(merged, key=lambda m: m["phi_deg"])
 
 
@@ -570,7 +622,7 @@ def run_study(
         catalogue = explore_branches(
             hinge,
             _seeds(hinge, path, used),
-            (0.0, used.phi_max_deg),
+            catalogue_range_deg(design),
             used.branch_step_deg,
             used.branch_points,
             used.fold_fraction,
@@ -599,6 +651,7 @@ def run_study(
             )
             deflation.append({"phi_deg": rows[i]["phi_deg"], "found": [f.summary() for f in found]})
     barriers = _barriers(rows, stable)
+    branch_rows = [_branch_row(hinge, b, p) for b in catalogue for p in b.points]
     loading = [r for r in rows if r["direction"] == "load"]
     summary = {
         "curvefold_version": __version__,
@@ -613,13 +666,16 @@ def run_study(
         },
         "initial_state": _initial_state(hinge, path.points[0]),
         "stable_states": stable,
-        "distinct_stable_states": distinct_stable_states(stable),
+        "distinct_stable_states": distinct_stable_states(
+            stable + _catalogue_stable_states(branch_rows) + _folded_finding(folded)
+        ),
         "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
         "peak_moment": max(r["moment"] for r in loading),
         "initial_stiffness": hinge.stiffness(path.points[0].state),
         "jumps": [_jump_record(j) for j in path.jumps],
         "hysteresis": _hysteresis(rows, path.jumps),
+        "route_to_both_folded": _route_to_both_folded(rows, path.jumps, stable),
         "branches": sorted({r["branch"] for r in rows}),
         "branch_catalogue": [b.summary() for b in catalogue],
         "deflation": deflation,
@@ -638,7 +694,6 @@ def run_study(
     # every output into the partial folder, then moved in place (the earlier run's replaced)
     partial = folder.partial_folder(plan)
     _write_table(partial / "equilibria.csv", rows)
-    branch_rows = [_branch_row(hinge, b, p) for b in catalogue for p in b.points]
     if branch_rows:
         _write_table(partial / "branches.csv", branch_rows)
     _write_states(partial, hinge, path)
@@ -646,6 +701,18 @@ def run_study(
     (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     folder.publish(plan)
     return summary
+
+
+# the catalogue traces branches from this angle [deg], below the designed state, so that the branches
+# through φ = 0 are seen on both sides of it
+CATALOGUE_PHI_MIN_DEG = -10.0
+
+
+def catalogue_range_deg(design: Design) -> tuple[float, float]:
+    """The φ range [deg] of the branch catalogue: from `CATALOGUE_PHI_MIN_DEG` to the rotation at which
+    the handles would touch (:attr:`Design.handle_contact_rotation`), or a full turn if they never do."""
+    touch = design.handle_contact_rotation
+    return CATALOGUE_PHI_MIN_DEG, math.degrees(touch) if touch is not None else 360.0
 
 
 def _seeds(hinge: HingeModel, path: PhysicalPath, options: RunOptions) -> list[Seed]:
@@ -725,6 +792,66 @@ def _hysteresis(rows: list[dict], jumps: list[Jump]) -> dict:
         "returns_to_start": last["branch"] == first["branch"]
         and abs(last["energy"] - first["energy"]) < 1e-3,
     }
+
+
+# the fold state with both creases folded: the stretch-free folded state's branch
+BOTH_FOLDED = "2"
+
+
+def _route_to_both_folded(rows: list[dict], jumps: list[Jump], stable: list[dict]) -> dict:
+    """Whether driving the handle reaches both creases folded and, if so, the barriers along that route:
+    the highest energy on the loading path up to the snap onto branch 2, above the start (the designed →
+    folded barrier) and above the last stable state before it; and, from the lowest both-folded stable
+    state the path then finds, the climb along the unloading path to where it snaps off branch 2."""
+    loading = [r for r in rows if r["direction"] == "load"]
+    snap = next(
+        (j for j in jumps if j.direction == "load" and j.to_branch == BOTH_FOLDED != j.from_branch), None
+    )
+    if snap is None:
+        return {
+            "reached": False,
+            "phi_max_deg": max(r["phi_deg"] for r in loading),
+            "branches_on_loading": sorted({r["branch"] for r in loading}),
+        }
+    phi_snap = math.degrees(snap.phi_from)
+    peak = max(r["energy"] for r in loading if r["phi_deg"] <= phi_snap + 1e-9)
+    route = {
+        "reached": True,
+        "snap_phi_deg": phi_snap,
+        "from_branch": snap.from_branch,
+        "energy_before_snap": snap.energy_before,
+        "energy_released": snap.released,
+        "barrier_from_start": peak - rows[0]["energy"],
+    }
+    earlier = [st for st in stable if st["direction"] == "load" and st["phi_deg"] < phi_snap]
+    if earlier:
+        last = max(earlier, key=lambda st: st["phi_deg"])
+        route["last_state_before"] = {"branch": last["branch"], "phi_deg": last["phi_deg"]}
+        route["barrier_from_last_state"] = peak - last["energy"]
+    folded = [st for st in stable if st["branch"] == BOTH_FOLDED]
+    if folded:
+        rest = min(folded, key=lambda st: st["energy"])
+        route["folded_state"] = {"phi_deg": rest["phi_deg"], "energy": rest["energy"]}
+        back = next(
+            (
+                j
+                for j in jumps
+                if j.direction == "unload"
+                and j.from_branch == BOTH_FOLDED != j.to_branch
+                and math.degrees(j.phi_from) < rest["phi_deg"]
+            ),
+            None,
+        )
+        if back is not None:
+            phi_back = math.degrees(back.phi_from)
+            climb = [
+                r["energy"]
+                for r in rows
+                if r["direction"] == "unload" and phi_back - 1e-9 <= r["phi_deg"] <= rest["phi_deg"]
+            ]
+            route["unfolds_at_phi_deg"] = phi_back
+            route["barrier_back_from_folded"] = max(climb) - rest["energy"]
+    return route
 
 
 def _jump_record(j: Jump) -> dict:

@@ -1,0 +1,58 @@
+"""The designed → folded route of a physical path: where it snaps onto branch 2 and the barriers on it,
+read from the path's rows and snaps (synthetic here: the numbers of the 3 mm reference driven to 195°)."""
+
+import math
+
+from curvefold.studies.physical_path import Jump
+from curvefold.studies.run import _route_to_both_folded
+
+
+def _row(direction, branch, phi, energy):
+    return {"direction": direction, "branch": branch, "phi_deg": phi, "energy": energy}
+
+
+def _jump(direction, a, b, phi, e_before, e_after):
+    return Jump(math.radians(phi), math.radians(phi + 0.1), a, b, e_before, e_after, 0, 0, 0, 0, direction)
+
+
+ROWS = [
+    _row("load", "0", 0.0, 0.0),
+    _row("load", "0", 8.6, 61.6),
+    _row("load", "1", 8.7, 43.0),
+    _row("load", "1", 83.0, 56.0),
+    _row("load", "1", 135.2, 145.1),
+    _row("load", "2", 135.3, 72.1),
+    _row("load", "2", 195.0, 300.0),
+    _row("unload", "2", 100.8, 9.3),
+    _row("unload", "2", 49.9, 155.0),
+    _row("unload", "1", 24.1, 43.5),
+    _row("unload", "1", 0.0, 53.2),
+]
+STABLE = [
+    {"branch": "1", "phi_deg": 17.1, "energy": 38.9, "direction": "load"},
+    {"branch": "1", "phi_deg": 83.2, "energy": 56.0, "direction": "load"},
+    {"branch": "2", "phi_deg": 100.8, "energy": 9.3, "direction": "unload"},
+]
+
+
+def test_the_route_through_the_snap_onto_branch_2_and_its_barriers():
+    jumps = [
+        _jump("load", "0", "1", 8.6, 61.6, 43.0),
+        _jump("load", "1", "2", 135.2, 145.1, 72.1),
+        _jump("unload", "2", "1", 24.2, 120.9, 43.5),
+    ]
+    route = _route_to_both_folded(ROWS, jumps, STABLE)
+    assert route["reached"] and route["from_branch"] == "1"
+    assert abs(route["snap_phi_deg"] - 135.2) < 1e-9
+    assert abs(route["barrier_from_start"] - 145.1) < 1e-9  # above the designed state, E = 0
+    assert route["last_state_before"] == {"branch": "1", "phi_deg": 83.2}
+    assert abs(route["barrier_from_last_state"] - (145.1 - 56.0)) < 1e-9
+    assert route["folded_state"] == {"phi_deg": 100.8, "energy": 9.3}
+    assert abs(route["unfolds_at_phi_deg"] - 24.2) < 1e-9
+    assert abs(route["barrier_back_from_folded"] - (155.0 - 9.3)) < 1e-9
+
+
+def test_a_path_that_never_folds_both_creases_says_so():
+    rows = [r for r in ROWS if r["branch"] != "2" and r["phi_deg"] <= 110.0]
+    route = _route_to_both_folded(rows, [_jump("load", "0", "1", 8.6, 61.6, 43.0)], STABLE[:2])
+    assert route == {"reached": False, "phi_max_deg": 83.0, "branches_on_loading": ["0", "1"]}
