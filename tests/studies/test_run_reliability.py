@@ -263,6 +263,28 @@ def test_files_with_output_names_that_no_run_wrote_are_not_overwritten(tmp_path)
     assert _snapshot(tmp_path) == before
 
 
+def test_a_run_that_fails_while_writing_its_outputs_leaves_a_folder_it_can_reuse(
+    small_run, tmp_path, monkeypatch
+):
+    """A failure after the partial folder is made (a figure that cannot be drawn, a full disk) leaves it
+    listed in the manifest; the next run into the folder reads that manifest and runs (it was refused
+    as "not a curvefold manifest"), and leaves no partial folder behind."""
+    out = tmp_path / "failed"
+    from curvefold.studies import run as run_module
+
+    def broken(*args, **kwargs):
+        raise OSError("no space left on the device")
+
+    monkeypatch.setattr(run_module, "write_figures", broken)
+    with pytest.raises(OSError, match="no space"):
+        run_study(_options(), out)
+    assert results_folder.PARTIAL_NAME in json.loads((out / "manifest.json").read_text())["files"]
+    monkeypatch.undo()
+    summary = run_study(_options(), out)
+    assert summary["equilibria"] == small_run[1]["equilibria"]
+    assert not (out / results_folder.PARTIAL_NAME).exists()
+
+
 def test_a_manifest_cannot_make_a_run_delete_outside_its_folder(tmp_path):
     """A received folder whose manifest lists a path outside it is refused, nothing deleted."""
     victim = tmp_path / "victim.txt"

@@ -83,7 +83,7 @@ def _listed(manifest: Path) -> set[str]:
         not isinstance(record, dict)
         or record.get("written_by") != "curvefold run"
         or not isinstance(files, list)
-        or not all(isinstance(f, str) and _ENTRY.fullmatch(f) for f in files)
+        or not all(isinstance(f, str) and (f == PARTIAL_NAME or _ENTRY.fullmatch(f)) for f in files)
     ):
         raise ValueError(
             f"{manifest} is not a curvefold manifest (a list of the files a run wrote); use another --out"
