@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from curvefold.studies.run import RUN_MESH_MM, RunOptions, run_study
+from curvefold.studies.run import FOLDED_FINDING, RUN_MESH_MM, RunOptions, run_study
 
 
 def _options() -> RunOptions:
@@ -55,7 +55,13 @@ def test_results_folder_is_complete(full_run):
     assert h["start"]["branch"] == "0" and h["end"]["phi_deg"] == 0.0
     # every stable state once, with where it was found; each finding belongs to one distinct state
     distinct = summary["distinct_stable_states"]
-    assert sum(len(d["found_on"]) for d in distinct) <= len(summary["stable_states"])
+    on_path = [f for d in distinct for f in d["found_on"] if f in ("load", "unload")]
+    assert len(on_path) <= len(summary["stable_states"])
+    assert all(
+        f in ("load", "unload", FOLDED_FINDING) or f.startswith("catalogue (B")
+        for d in distinct
+        for f in d["found_on"]
+    )
     for s in summary["stable_states"]:
         assert any(d["branch"] == s["branch"] and abs(d["phi_deg"] - s["phi_deg"]) <= 0.5 for d in distinct)
 

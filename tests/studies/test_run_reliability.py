@@ -395,7 +395,7 @@ def test_a_run_killed_with_sigkill_resumes(small_run, tmp_path):
         ("branch_points = -5", r"branch_points must be an integer in \[1, 1000\].*got -5"),
         ("fold_fraction = 7", r"fold_fraction must be a number in \(0, 1\).*got 7"),
         ("max_step_deg = 1000", r"max_step_deg must be a number in \(0, 10\] \[deg\], got 1000"),
-        ('phi_max_deg = "90"', r"phi_max_deg must be a number in \(0, 180\) \[deg\], got '90'"),
+        ('phi_max_deg = "90"', r"phi_max_deg must be a number in \(0, 360\) \[deg\], got '90'"),
         ("phi_max_deg = inf", "phi_max_deg must be .*got inf"),
         ("design = 5", "design must be a table of the preset's design parameters.*got 5"),
         ('[design]\ntheta = "steep"', "design.theta must be a number, got 'steep'"),
