@@ -193,7 +193,8 @@ def _deg(rad: float) -> float:
 
 def _label(run) -> str:
     d = run.design
-    return ", ".join(f"{k} = {d[k]:g}" for k in ("R", "theta") if k in d)
+    parts = [f"R = {d['R']:g} mm" if "R" in d else "", f"θ = {d['theta']:g}°" if "theta" in d else ""]
+    return ", ".join(p for p in parts if p)
 
 
 def _report(run, folder: Path, summary: dict) -> None:
@@ -234,7 +235,11 @@ def _compare_figure(paths, folder: Path) -> None:
     samples = [(_label(r), read_rig_csv(f / "rig.csv", f / "summary.json")) for r, f, _ in paths]
     target = plot_force_displacement(folder / "rig_compare.png", samples, "s0 = 30, g = 6, t = 0.5 mm")
     (folder / "rig_compare.json").write_text(
-        json.dumps([{"sample": _label(r), "folder": str(f), **_peaks(s)} for r, f, s in paths], indent=1)
+        json.dumps(
+            [{"sample": _label(r), "folder": str(f), **_peaks(s)} for r, f, s in paths],
+            indent=1,
+            ensure_ascii=False,
+        )
         + "\n"
     )
     console.print(f"comparison: [bold]{target}[/]")

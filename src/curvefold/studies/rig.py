@@ -96,8 +96,8 @@ __all__ = [
     "run_rig",
 ]
 
-# the rig's default mesh [mm] when the design does not name one: a 50 mm cycle in 1 mm steps in about a
-# minute on 2 cores (docs/rig.md)
+# the rig's default mesh [mm] when the design does not name one (the quick mesh of `curvefold run`): a
+# 60 mm cycle on the 4 mm mesh took 50–240 s on 2 shared cores (docs/rig.md)
 RIG_MESH_MM = 3.0
 
 
