@@ -121,18 +121,24 @@ def strip(path: Path = FIGURES / "gen_strip.png") -> None:
     print(f"wrote {path}")
 
 
-def _periods_table(build, name: str, counts: list[int], path: Path) -> None:
-    """Barrier against the number of periods, 3 mm mesh, `curvefold run --quick` steps."""
+def _periods_table(build, name: str, counts: list[int], path: Path, step: float = 4.0) -> None:
+    """Barrier against the number of periods, 3 mm mesh, `curvefold run --quick` steps (or `step` [deg]);
+    a path that cannot be followed is a row saying so."""
     from curvefold.studies.generalisations import hinge_transition
+    from curvefold.studies.physical_path import PathFollowingFailed
 
-    print(f"{name}: 3 mm mesh, 4° steps (the --quick path), φ driven 0 → 110° → 0")
+    print(f"{name}: 3 mm mesh, {step:g}° steps, φ driven 0 → 110° → 0")
     print(
         " n  vertices  stable states φ* [deg] (branch)        folded φ_rest [deg]  barrier [N·mm]  "
         "reverse [N·mm]  time [s]"
     )
     rows = []
     for n in counts:
-        r = hinge_transition(build(n_arcs=n, mesh_size=3.0))
+        try:
+            r = hinge_transition(build(n_arcs=n, mesh_size=3.0), max_step_deg=step)
+        except PathFollowingFailed as err:
+            print(f"{n:2}  failed: {err}", flush=True)
+            continue
         states = ", ".join(f"{s['phi_deg']:.1f} ({s['branch']})" for s in r["stable_states"])
         rest = r["folded_state"]["phi_rest_deg"]
         fmt = lambda x: "—" if x is None else f"{x:.2f}"  # noqa: E731
@@ -158,11 +164,13 @@ def _periods_table(build, name: str, counts: list[int], path: Path) -> None:
     print(f"wrote {path}")
 
 
-def periods(path: Path = FIGURES / "gen_long_hinge_periods.png") -> None:
+def periods(
+    counts: tuple[str, ...] = ("1", "2", "3", "4"), path: Path = FIGURES / "gen_long_hinge_periods.png"
+) -> None:
     """Fig. 5A: the long hinge's barrier against its number of periods."""
     from curvefold.designs.presets import long_hinge
 
-    _periods_table(long_hinge, "long-hinge", [1, 2, 3, 4], path)
+    _periods_table(long_hinge, "long-hinge", [int(n) for n in counts], path)
 
 
 def cones(path: Path = FIGURES / "gen_periodic_cones.png") -> None:
@@ -203,6 +211,31 @@ def sheet(path: Path = FIGURES / "gen_sheet.png") -> None:
     print(f"wrote {path}")
 
 
+def applications(names: tuple[str, ...] = ("flip-switch", "push-switch", "snap-box", "bench")) -> None:
+    """Fig. 5F–H: the application presets at their own meshes, driven 40° past their stretch-free fold
+    (at most 170°) and back: the loading path must go beyond the fold to snap onto it."""
+    from curvefold.designs.presets import PRESETS
+    from curvefold.studies.generalisations import hinge_transition
+
+    print(
+        " preset       mesh [mm]  vertices  φ_max  stable states φ* [deg] (branch)  folded φ_rest  "
+        "barrier / reverse [N·mm]"
+    )
+    for name in names:
+        d = PRESETS[name]()
+        phi_max = min(170.0, 2 * (180 - 2 * d.parameters["theta"]) + 40.0)
+        r = hinge_transition(d, phi_max_deg=phi_max)
+        states = ", ".join(f"{s['phi_deg']:.1f} ({s['branch']})" for s in r["stable_states"])
+        fmt = lambda x: "—" if x is None else f"{x:.4g}"  # noqa: E731
+        print(
+            f" {name:11}  {d.mesh_size:9g}  {r['vertices']:8}  {phi_max:5g}  0.0 (0), {states:28}  "
+            f"{fmt(r['folded_state']['phi_rest_deg'])}  {fmt(r['barrier'])} / {fmt(r['reverse_barrier'])}  "
+            f"({r['wall_time_s']:.0f} s)",
+            flush=True,
+        )
+
+
 if __name__ == "__main__":
     for name in sys.argv[1:] or ["nonplanar"]:
-        globals()[name]()
+        what, _, arguments = name.partition(":")  # e.g. applications:flip-switch,snap-box
+        globals()[what](*([tuple(arguments.split(","))] if arguments else []))

@@ -31,6 +31,8 @@ import numpy as np
 import shapely
 from scipy.optimize import least_squares
 
+from curvefold.designs.presets import reference
+
 __all__ = [
     "Strip",
     "StripTarget",
@@ -240,8 +242,6 @@ class Strip:
 
     def crease_pattern(self) -> tuple[list[np.ndarray], list[np.ndarray], list[tuple[str, tuple]]]:
         """The flat pattern: cut outline, creases (two per hinge) and labels, in (s, z) [mm]."""
-        from curvefold.designs.presets import reference
-
         cut = [
             np.array(
                 [
