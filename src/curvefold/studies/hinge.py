@@ -41,6 +41,7 @@ __all__ = [
     "add_crease_springs",
     "build_hinge_model",
     "crease_vertices",
+    "load_derivative",
     "panel_shell",
 ]
 
@@ -154,10 +155,7 @@ class HingeModel:
     def moment(self, state: State) -> float:
         """M = ∂Π/∂φ at fixed unknowns [N·mm/rad]: at an equilibrium, the moment driving the handle."""
         self.check_state(state)
-        h = 1e-6
-        plus = self.model.energy(State(state.q, state.lam + h, state.refs))
-        minus = self.model.energy(State(state.q, state.lam - h, state.refs))
-        return (plus - minus) / (2 * h * self.phi_max)
+        return load_derivative(self.model, state) / self.phi_max
 
     def stiffness(self, state: State) -> float:
         """dM/dφ along the equilibrium branch through `state` [N·mm/rad²]: the Schur complement
@@ -380,6 +378,15 @@ def build_hinge_model(
     add_crease_springs(model, design, supports)
     probes = tuple(Probe(name, body=handle, dof=name) for name in handle.dof_names)
     return HingeModel(design, model, handle, math.radians(phi_max_deg), bottom, top, probes, offset, supports)
+
+
+def load_derivative(model: Model, state: State) -> float:
+    """∂Π/∂λ at fixed unknowns (a central difference of 1e-6 in λ): at an equilibrium, the reaction
+    of whatever λ prescribes (a moment times φ_max, a force times the travel)."""
+    h = 1e-6
+    plus = model.energy(State(state.q, state.lam + h, state.refs))
+    minus = model.energy(State(state.q, state.lam - h, state.refs))
+    return (plus - minus) / (2 * h)
 
 
 def panel_shell(design: Design, supports: Supports) -> Shell:

@@ -71,6 +71,7 @@ from curvefold.studies.hinge import (
     add_crease_springs,
     build_hinge_model,
     crease_vertices,
+    load_derivative,
     panel_shell,
 )
 from curvefold.studies.physical_path import (
@@ -316,21 +317,8 @@ class RigModel:
 
     def force(self, state: State) -> float:
         """F = ∂Π/∂u at fixed unknowns [N], positive in compression: at an equilibrium, the force the
-        crosshead carries (a central difference of 1e-6 in λ, as :meth:`HingeModel.moment`)."""
-        h = 1e-6
-        plus = self.model.energy(State(state.q, state.lam + h, state.refs))
-        minus = self.model.energy(State(state.q, state.lam - h, state.refs))
-        return (plus - minus) / (2 * h * self.travel)
-
-    def stiffness(self, state: State) -> float:
-        """dF/du along the equilibrium branch [N/mm] (the Schur complement, as
-        :meth:`HingeModel.stiffness`)."""
-        h = 1e-6
-        energies = [self.model.energy(State(state.q, state.lam + k * h, state.refs)) for k in (-1, 0, 1)]
-        pi_ll = (energies[0] - 2 * energies[1] + energies[2]) / h**2
-        ev = self.model.evaluate(state, hessian=True, dr_dlam=True)
-        coupling = ev.dr_dlam @ factorize(ev.hessian).solve(ev.dr_dlam)
-        return (pi_ll - coupling) / self.travel**2
+        crosshead carries (:func:`~curvefold.studies.hinge.load_derivative`)."""
+        return load_derivative(self.model, state) / self.travel
 
     def rotations(self, state: State) -> tuple[float, float]:
         """Rotations ψ of the bottom and the top handle about their bearings [rad], about `axis`."""
