@@ -187,6 +187,13 @@ def periodic_cones(
     return _butterfly(GeneralizedCone(directrix, (float(ends[:, 0].mean()), 0.0, -apex_depth)), params)
 
 
+def _on_arc(params: dict) -> Design:
+    """The butterfly on the cylinder over one circular arc, as the reference, for the preset inputs
+    `params` (its name under "preset"), their ranges checked."""
+    _check_common(params)
+    return _butterfly(GeneralizedCylinder(circular_arc(params["R"], params["s0"])), params)
+
+
 def flip_switch(
     R: float = 20.0,
     theta: float = 62.5,
@@ -200,9 +207,7 @@ def flip_switch(
 ) -> Design:
     """A flip switch (Fig. 5F, top): a centimetre butterfly whose lever swings by 2·(180° − 2θ) = 110°
     between on and off; a 0.3 mm polypropylene sheet (living-hinge material)."""
-    params = {"preset": "flip-switch", **locals()}
-    _check_common(params)
-    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+    return _on_arc({"preset": "flip-switch", **locals()})
 
 
 def push_switch(
@@ -220,9 +225,7 @@ def push_switch(
     2·(180° − 2θ) = 80° relative to each other. Its stable states are those of the relative rotation
     of the handles, which is what `curvefold run` drives; pushing the shell (the switch's real load) is
     not modelled."""
-    params = {"preset": "push-switch", **locals()}
-    _check_common(params)
-    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+    return _on_arc({"preset": "push-switch", **locals()})
 
 
 def snap_box(
@@ -238,9 +241,7 @@ def snap_box(
 ) -> Design:
     """The snapping lid of a box (Fig. 5G), 10 cm wide: the lid (top handle) opens by
     2·(180° − 2θ) = 90° and stays; a 0.8 mm polypropylene sheet."""
-    params = {"preset": "snap-box", **locals()}
-    _check_common(params)
-    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+    return _on_arc({"preset": "snap-box", **locals()})
 
 
 def bench(
@@ -257,9 +258,7 @@ def bench(
     """A metre-scale reconfigurable bench (Fig. 5H): the reference sample scaled 20 times (R = 1.1 m,
     1.2 m wide), a 10 mm polycarbonate sheet (E = 2300 MPa, ν = 0.37), seat and back the two handles at
     2·(180° − 2θ) = 100° when unfolded from flat shipping."""
-    params = {"preset": "bench", **locals()}
-    _check_common(params)
-    return _butterfly(GeneralizedCylinder(circular_arc(R, s0)), params)
+    return _on_arc({"preset": "bench", **locals()})
 
 
 def bumped_crease(
