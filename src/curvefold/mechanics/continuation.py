@@ -846,10 +846,11 @@ class _Tracer:
         function probe).
 
         Converged: ‖r‖ ≤ rtol·f_ref + round-off at an iterate whose own Newton step (with its Hessian,
-        which is factorised for the tangent and the inertia anyway) is below step_tol·(1 + ‖q‖): a bound
-        on the error of the accepted iterate itself, where a test on the step that led to it needs one
-        more evaluation. A corrector whose residual is still above its first one after ``ABANDON_AFTER``
-        iterations has left the basin of the solution: it stops, and the step is retried smaller."""
+        which is factorised for the tangent and the inertia anyway) is below step_tol·(1 + ‖q‖); that step
+        is taken and the result returned with this iterate's evaluation and factorisation, where a test on
+        the step that led to the iterate needs one more evaluation for the same accuracy. A corrector
+        whose residual is still above its first one after ``ABANDON_AFTER`` iterations has left the basin
+        of the solution: it stops, and the step is retried smaller."""
         opts = self.opts
         st = (guess or state).copy()
         r_first = None
@@ -872,7 +873,9 @@ class _Tracer:
             except RuntimeError:
                 return None
             if converged and np.linalg.norm(dq) <= opts.step_tol * (1 + np.linalg.norm(st.q)):
-                return st, ev, it, fac
+                # that last step taken too: the error is then of order ‖Δq‖², as after the step the earlier
+                # test accepted at (its evaluation, H and factorisation are this iterate's, ‖Δq‖ away)
+                return State(st.q + dq, st.lam + dlam, st.refs), ev, it, fac
             if it == opts.max_corrector_iterations:
                 return None
             st = State(st.q + dq, st.lam + dlam, st.refs)
@@ -900,6 +903,7 @@ class _Tracer:
         ds = opts.ds * unit
         current, t = state, tangent
         bend = None  # (t − t_before)/Δs of the last step: the path's curvature, for the second prediction
+        inertia_before = None
         for _ in range(opts.max_steps):
             n = len(current.q)
             linearization = None
@@ -972,12 +976,16 @@ class _Tracer:
             except SingularMatrixError:
                 inertia = None
                 t_new = self.bordered_tangent(ev_new, t)
-            if opts.method == "arclength":
-                bend = (t_new - t) / ds
+            # the curvature from the change of tangent, unless the step crossed a change of inertia: near a
+            # critical point H is nearly singular and the tangent's part along its null vector is round-off
+            same_inertia = inertia is not None and inertia_before is not None
+            same_inertia = same_inertia and inertia.negative == inertia_before.negative
+            bend = (t_new - t) / ds if opts.method == "arclength" and same_inertia else None
+            inertia_before = inertia
+            # `its + 1`: the iterations a test on the last step would have taken (see `correct`), so that
+            # target_iterations keeps its meaning, and the steps their sizes, with the earlier test
             ds = float(
-                np.clip(
-                    ds * np.clip(opts.target_iterations / max(its, 1), 0.5, 2.0), opts.ds_min, opts.ds_max
-                )
+                np.clip(ds * np.clip(opts.target_iterations / (its + 1), 0.5, 2.0), opts.ds_min, opts.ds_max)
             )
             point = _point(model, new, self.probes, inertia, t_new, its, self.s_q)
             point.next_ds = ds / unit
