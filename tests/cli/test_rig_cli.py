@@ -78,3 +78,26 @@ def test_rig_bad_config_key_is_named(tmp_path):
     bad.write_text("[rig]\nlever = 3.0\n")
     result = runner.invoke(app, ["rig", "--config", str(bad), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2 and "unknown options: lever" in result.output
+
+
+def test_a_stopped_run_publishes_its_path_so_far(tmp_path, monkeypatch):
+    """Where the solver stops, the path traced up to there is published with completed false and the
+    reason, and the command exits 2 saying so."""
+    from curvefold.studies import rig as rig_module
+    from curvefold.studies.physical_path import PathFollowingFailed
+
+    real = rig_module.rig_path
+
+    def stops(rig, targets_mm=None, on_point=None, on_snap=None):
+        real(rig, [0.5], on_point=on_point, on_snap=on_snap)
+        raise PathFollowingFailed("stopped here on purpose")
+
+    monkeypatch.setattr(rig_module, "rig_path", stops)
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["rig", "--mesh-size", "6", "--travel", "2", "--out", str(out)])
+    assert result.exit_code == 2 and "stopped here on purpose" in result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["completed"] is False and summary["stopped_because"] == "stopped here on purpose"
+    with open(out / "rig.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) > 1 and float(rows[-1]["u_mm"]) == pytest.approx(0.5)

@@ -179,7 +179,10 @@ def rig(
             except OSError as err:
                 _run_fail(f"cannot write the results into {f}: {err}")
             except (NewtonDidNotConverge, MinimizationDidNotConverge, PathFollowingFailed) as err:
-                _run_fail(f"the solver did not converge; nothing was published in {f}.\n{err}")
+                _run_fail(
+                    f"the solver did not converge; the path up to there is in {f} (summary.json: "
+                    f"completed false).\n{err}"
+                )
             paths.append((r, f, summary))
     for r, f, summary in paths:
         _report(r, f, summary)

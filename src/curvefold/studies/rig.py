@@ -54,6 +54,7 @@ from curvefold.designs.design import Design
 from curvefold.mechanics import (
     ContinuationOptions,
     Model,
+    NewtonDidNotConverge,
     NewtonOptions,
     PathPoint,
     PlanarRigidBody,
@@ -64,6 +65,7 @@ from curvefold.mechanics import (
     newton,
 )
 from curvefold.mechanics.linalg import factorize
+from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import (
     HingeModel,
@@ -547,8 +549,6 @@ def rig_path(
         if on_point:
             on_point(p)
 
-    from curvefold.mechanics.minimize import minimize
-
     start = minimize(model, model.initial_state()).state
     current = _point(rig, start, True, "load", True, label)
     record(current)
@@ -820,7 +820,9 @@ def run_rig(
     direction, visited, energies), summary.json (:func:`rig_summary`, the fixture, the design, timings),
     rig_force.png (F–u) and rig_shapes.png (the shapes at the force peaks), manifest.json. The run does
     not resume: its checkpoint.jsonl holds the options' header only, so that a folder of another run's
-    options is refused, and an interrupted run starts afresh.
+    options is refused, and an interrupted run starts afresh. Where the solver stops (the path
+    cannot be followed on, a Newton or minimisation fails), the path traced so far is published with
+    ``completed`` false and ``stopped_because`` in summary.json, and the error is raised again.
     """
     import csv
     import json
@@ -842,9 +844,25 @@ def run_rig(
     for note in plan.notes():
         if on_note:
             on_note(note)
-    path = rig_path(rig, on_point=on_point)
+    # what is traced is kept as it comes, so that a run the solver stops still publishes its path so far
+    traced = RigPath()
+
+    def keep_point(p: RigPoint) -> None:
+        traced.points.append(p)
+        if on_point:
+            on_point(p)
+
+    stopped: Exception | None = None
+    try:
+        path = rig_path(rig, on_point=keep_point, on_snap=traced.snaps.append)
+    except (PathFollowingFailed, NewtonDidNotConverge, MinimizationDidNotConverge) as err:
+        path, stopped = traced, err
+        if not path.points:
+            raise
     elapsed = time.perf_counter() - started
     summary = {
+        "completed": stopped is None,
+        "stopped_because": None if stopped is None else str(stopped),
         "preset": run.preset,
         "design": dict(design.parameters),
         "rig": dataclasses.asdict(run.rig),
@@ -883,6 +901,8 @@ def run_rig(
     _write_figures(rig, path, summary, partial, f"{run.preset}: {_design_text(design)}")
     (partial / "summary.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
     folder.publish(plan)
+    if stopped is not None:
+        raise stopped
     return summary
 
 
