@@ -33,6 +33,7 @@ def test_strip_reads_a_csv_target_and_refuses_bad_input(tmp_path):
     for args, word in (
         (["strip", "heart", "--hinges", "0"], "n_hinges"),
         (["strip", "heart", "--positions", "10 x"], "--positions"),
+        (["strip", "heart", "--positions", "100 300", "--hinges", "3"], "replaces"),
         (["strip", str(tmp_path / "missing.csv")], "neither"),
         (["strip", "heart", "--theta-min", "80", "--theta-max", "60"], "theta_range"),
     ):

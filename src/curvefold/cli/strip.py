@@ -46,8 +46,8 @@ def strip(
 ) -> None:
     """Solve each hinge's θ so that the snapped strip follows the target; write its crease pattern.
 
-    Writes pattern.svg/.dxf/.png (true scale), strip.png (target against the designed shape, with the
-    error) and strip.json. Exit code 1 when neighbouring hinges' creases overlap in the pattern.
+    Writes pattern.svg/.dxf/.png (true scale), strip.png (target against design, with the error) and
+    strip.json. Exit code 1 when neighbouring hinges' creases overlap in the pattern.
     """
     from curvefold.designs.strip import design_strip, heart, letter_p, letter_u, write_strip
 
@@ -60,6 +60,8 @@ def strip(
     else:
         shape = _read_target(Path(target))
     z = None
+    if positions is not None and hinges is not None:
+        _fail("--positions replaces --hinges: give one of them")
     if positions is not None:
         try:
             z = [float(x) for x in positions.split()]
