@@ -101,3 +101,11 @@ def test_a_stopped_run_publishes_its_path_so_far(tmp_path, monkeypatch):
     with open(out / "rig.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) > 1 and float(rows[-1]["u_mm"]) == pytest.approx(0.5)
+
+
+def test_rig_bad_design_key_in_config_is_named(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[design]\nradius = 3.0\n")
+    result = runner.invoke(app, ["rig", "--config", str(bad), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2 and "design.radius is not a parameter" in result.output
+    assert "Traceback" not in result.output

@@ -39,6 +39,7 @@ loop's area is the energy dissipated over the cycle.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 import numbers
 import tomllib
@@ -273,6 +274,15 @@ class RigRun:
 
         if self.preset not in PRESETS:
             raise ValueError(f"preset must be one of: {', '.join(PRESETS)}; got {self.preset!r}")
+        accepted = inspect.signature(PRESETS[self.preset]).parameters
+        for name, value in self.design.items():
+            if name not in accepted:
+                raise ValueError(
+                    f"design.{name} is not a parameter of preset '{self.preset}'; its parameters: "
+                    f"{', '.join(accepted)}"
+                )
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"design.{name} must be a number, got {value!r}")
         return PRESETS[self.preset](**{"mesh_size": RIG_MESH_MM, **self.design})
 
 
