@@ -58,17 +58,17 @@ def test_every_run_draws_the_papers_figures(small_run):
 @pytest.mark.slow
 def test_the_stable_states_are_pictured_where_they_are(small_run):
     """The designed state, state A and the folded state are pictured once each, each solved at its φ*:
-    the picture's state has the energy the summary gives (interpolated along the path, or the folded
-    state's own relaxation), and no driving moment there; the designed and the folded states' tracked
+    no driving moment there, the energy's minimum along its branch (the folded state: the energy of the
+    summary's own relaxation); the designed and the folded states' tracked
     points lie on the circle of radius 2g (the folded state is the designed one reflected through the
     bottom crease's plane, which holds the circle's centre, up to its relaxation)."""
     _, summary, hinge, path, rows = small_run
-    pictures, records = stable_pictures(hinge, path, rows, summary)
+    pictures, records, unpictured = stable_pictures(hinge, path, rows, summary)
     names = [p.name.split(":")[0] for p in pictures]
     assert names[0].startswith("designed") and names[-1].startswith("folded")
-    assert len(pictures) == 2 + sum(
-        1 for s in summary["distinct_stable_states"] if not s["branch"].startswith("2")
-    )
+    # every stable state of the summary is a record, and each is pictured once (all are on the path here)
+    assert not unpictured
+    assert len(pictures) == len(records) == 1 + len(summary["distinct_stable_states"])
     assert [r["phi_deg"] for r in records] == sorted(r["phi_deg"] for r in records)
     radius = tracked_circle_radius(hinge)
     assert radius == 12.0
@@ -80,9 +80,20 @@ def test_the_stable_states_are_pictured_where_they_are(small_run):
     peak = max(abs(r["moment"]) for r in rows)
     for p in pictures[1:]:
         energy = p.hinge.model.energy(p.state)
-        assert energy == pytest.approx(p.record["energy"], rel=2e-3), p.name
         assert abs(p.hinge.moment(p.state)) < 1e-3 * peak, p.name
         assert math.degrees(p.hinge.phi(p.state)) == pytest.approx(p.record["phi_deg"], abs=1e-6)
+        if p is folded:
+            # the same equilibrium as the summary's relaxation of the stretch-free state
+            assert energy == pytest.approx(p.record["energy"], rel=1e-6)
+            continue
+        # M = 0 with dM/dφ > 0: the energy's minimum along the branch, below the path points beside it
+        # and below the summary's value, interpolated linearly between them (E is convex there)
+        beside = [r["energy"] for r in rows if r["branch"] == p.record["branch"]]
+        phis = [r["phi_deg"] for r in rows if r["branch"] == p.record["branch"]]
+        k = int(np.argmin(np.abs(np.array(phis) - p.record["phi_deg"])))
+        assert energy <= min(beside[max(k - 1, 0) : k + 2]), p.name
+        assert energy <= p.record["energy"] + 1e-9, p.name
+        assert energy == pytest.approx(p.record["energy"], rel=0.01), p.name
     # state B is the one-crease state at the larger φ*: here the only one, state A
     b = state_b(pictures)
     assert b is not None and b.record["branch"] in ("1", "1'")

@@ -109,15 +109,17 @@ def handle_surfaces(design: Design, top_pose: np.ndarray) -> list[tuple[np.ndarr
 
 def stable_pictures(
     hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict
-) -> tuple[list[StablePicture], list[dict]]:
+) -> tuple[list[StablePicture], list[dict], list[dict]]:
     """The pictures of the designed state (the path's start), of every distinct stable state and of the
-    folded state, each solved at its φ*; and the records of every stable state (the designed one, the
-    distinct ones and the folded one, once each, in order of φ*), with the tracked point of those
-    pictured.
+    folded state, each solved at its φ*; the records of every stable state (the designed one, the
+    distinct ones and the folded one, in order of φ*), with the tracked point of those solved; and the
+    records of those not pictured for want of a shape.
 
     A distinct stable state with a path point of its branch within `NEAR_DEG` is solved from that point;
     the one that is the folded state (same branch, φ* within `SAME_STATE_DEG`), or the folded state when
-    no distinct one is, from the stretch-free prediction; any other is not pictured."""
+    no distinct one is, from the stretch-free prediction; any other (found off the path) is not pictured.
+    A state of the branch of one already pictured and within `SAME_STATE_DEG` of it (the same state found
+    twice) is not pictured again; those found on the path are pictured first."""
     start = {k: rows[0][k] for k in ("branch", "phi_deg", "energy", "track_y", "track_z")}
     pictures = [
         StablePicture(
@@ -126,44 +128,39 @@ def stable_pictures(
     ]
     folded = summary.get("folded_state") or {}
     phi_rest = folded.get("phi_rest_deg")
-    records = [start]
-    folded_seen = False
-    for s in summary["distinct_stable_states"]:
-        if s["branch"] == start["branch"] and abs(s["phi_deg"] - start["phi_deg"]) <= SAME_STATE_DEG:
+    candidates = sorted(
+        summary["distinct_stable_states"], key=lambda s: not {"load", "unload"} & set(s.get("found_on", []))
+    )
+    if phi_rest is not None:
+        candidates.append({k: folded[k] for k in ("branch", "energy")} | {"phi_deg": phi_rest})
+    records, unpictured = [start], []
+
+    def same(a: dict, b: dict) -> bool:
+        return a["branch"] == b["branch"] and abs(a["phi_deg"] - b["phi_deg"]) <= SAME_STATE_DEG
+
+    for s in candidates:
+        if same(s, start):
             continue  # the designed state, pictured first
-        is_folded = (
-            phi_rest is not None
-            and s["branch"] == folded["branch"]
-            and abs(s["phi_deg"] - phi_rest) <= SAME_STATE_DEG
-        )
-        folded_seen |= is_folded
+        if any(same(s, p.record) for p in pictures):
+            if s is not candidates[-1] or phi_rest is None:  # the folded state: listed when not found
+                records.append(s)
+            continue
         i = nearest_row(rows, s)
+        folded_state = phi_rest is not None and same(s, candidates[-1])
         if rows[i]["branch"] == s["branch"] and abs(rows[i]["phi_deg"] - s["phi_deg"]) <= NEAR_DEG:
             model, state = hinge, _solved_at(hinge, path.points[i], s["phi_deg"]).state
-        elif is_folded:
+        elif folded_state:
             model, state = _folded(hinge, s["phi_deg"])
         else:
             records.append(s)
+            unpictured.append(s)
             continue
         y, z = model.tracked_point(state)
         records.append({**s, "track_y": y, "track_z": z})
-        name = f"{'folded, ' if is_folded else ''}{s['branch']}: φ* = {s['phi_deg']:.1f}°"
+        name = f"{'folded, ' if folded_state else ''}{s['branch']}: φ* = {s['phi_deg']:.1f}°"
         pictures.append(StablePicture(records[-1], model, state, name))
-    if phi_rest is not None and not folded_seen:
-        model, state = _folded(hinge, phi_rest)
-        y, z = model.tracked_point(state)
-        records.append(
-            {
-                "branch": folded["branch"],
-                "phi_deg": phi_rest,
-                "energy": folded["energy"],
-                "track_y": y,
-                "track_z": z,
-            }
-        )
-        name = f"folded, {folded['branch']}: φ* = {phi_rest:.1f}°"
-        pictures.append(StablePicture(records[-1], model, state, name))
-    return pictures, sorted(records, key=lambda r: r["phi_deg"])
+    pictures[1:] = sorted(pictures[1:], key=lambda p: p.record["phi_deg"])
+    return pictures, sorted(records, key=lambda r: r["phi_deg"]), unpictured
 
 
 def _folded(hinge: HingeModel, phi_deg: float) -> tuple[HingeModel, State]:
@@ -196,7 +193,7 @@ def write_figures(
 
     title = f"curvefold {hinge.design.name}"
     jumps = summary["jumps"]
-    pictures, stars = stable_pictures(hinge, path, rows, summary)
+    pictures, stars, unpictured = stable_pictures(hinge, path, rows, summary)
     energy_figures.plot_energy_vs_rotation(
         out / "energy_vs_rotation.png",
         rows,
@@ -233,11 +230,10 @@ def write_figures(
     )
     energy_figures.plot_energy_split(out / "energy_split.png", rows, jumps, title)
     energy_figures.plot_moment(out / "moment.png", rows, title, jumps=jumps)
-    missing = [s for s in stars if not any(p.record is s for p in pictures)]
     note = (
         "\nnot pictured (found off the path, no shape at hand): "
-        + ", ".join(f"{s['branch']} at φ* = {s['phi_deg']:.1f}°" for s in missing)
-        if missing
+        + ", ".join(f"{s['branch']} at φ* = {s['phi_deg']:.1f}°" for s in unpictured)
+        if unpictured
         else ""
     )
     plot_states(
