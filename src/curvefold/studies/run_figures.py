@@ -23,6 +23,7 @@ from curvefold.designs.design import Design
 from curvefold.geometry.pseudocrease import pseudocrease_state
 from curvefold.geometry.rigid import apply, fit_rigid_motion, signed_rotation_angle
 from curvefold.mechanics import State
+from curvefold.mechanics.minimize import MinimizationDidNotConverge
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 from curvefold.studies.physical_path import (
     Equilibrium,
@@ -147,17 +148,27 @@ def stable_pictures(
             continue
         i = nearest_row(rows, s)
         folded_state = phi_rest is not None and same(s, candidates[-1])
+        drawn_at = ""
         if rows[i]["branch"] == s["branch"] and abs(rows[i]["phi_deg"] - s["phi_deg"]) <= NEAR_DEG:
-            model, state = hinge, _solved_at(hinge, path.points[i], s["phi_deg"]).state
+            p, solved = _solved_at(hinge, path.points[i], s["phi_deg"])
+            model, state = hinge, p.state
+            if not solved:
+                drawn_at = f" (drawn at φ = {rows[i]['phi_deg']:.1f}°: not solved at φ*)"
         elif folded_state:
-            model, state = _folded(hinge, s["phi_deg"])
+            try:
+                model, state = _folded(hinge, s["phi_deg"])
+            except (PathFollowingFailed, MinimizationDidNotConverge):
+                # its shape cannot be had again here: listed, not pictured (the run's results stand)
+                records.append(s)
+                unpictured.append(s)
+                continue
         else:
             records.append(s)
             unpictured.append(s)
             continue
         y, z = model.tracked_point(state)
         records.append({**s, "track_y": y, "track_z": z})
-        name = f"{'folded, ' if folded_state else ''}{s['branch']}: φ* = {s['phi_deg']:.1f}°"
+        name = f"{'folded, ' if folded_state else ''}{s['branch']}: φ* = {s['phi_deg']:.1f}°{drawn_at}"
         pictures.append(StablePicture(records[-1], model, state, name))
     pictures[1:] = sorted(pictures[1:], key=lambda p: p.record["phi_deg"])
     return pictures, sorted(records, key=lambda r: r["phi_deg"]), unpictured
@@ -169,12 +180,14 @@ def _folded(hinge: HingeModel, phi_deg: float) -> tuple[HingeModel, State]:
     return other, physical_path(other, [math.degrees(other.phi_offset), phi_deg]).points[-1].state
 
 
-def _solved_at(hinge: HingeModel, near: Equilibrium, phi_deg: float) -> Equilibrium:
-    """The equilibrium at `phi_deg` continued from `near` (the point itself if that fails)."""
+def _solved_at(hinge: HingeModel, near: Equilibrium, phi_deg: float) -> tuple[Equilibrium, bool]:
+    """The equilibrium at `phi_deg` continued from `near` on its branch, and True; `near` itself and False
+    when the continuation fails or leaves the branch (the picture then says where it was drawn)."""
     try:
-        return physical_path(hinge, [phi_deg], resume=PhysicalPath([near])).points[-1]
+        p = physical_path(hinge, [phi_deg], resume=PhysicalPath([near])).points[-1]
     except PathFollowingFailed:
-        return near
+        return near, False
+    return (p, True) if p.branch == near.branch and not p.negative_eigenvalues else (near, False)
 
 
 def state_b(pictures: list[StablePicture]) -> StablePicture | None:
@@ -247,8 +260,9 @@ def write_figures(
 
 def write_state_b_figure(target: Path, b: StablePicture | None, title: str) -> dict | None:
     """Fig. 3C: state B against the sharp-pseudocrease model of the crease it has folded, overlaid in two
-    views, with the distance between the two panels (per vertex, the same mesh). Without a state B the
-    figure says so. Returns the distances [mm] and the model's handle rotation [deg], or None."""
+    views, with the distance between the two panels (per vertex, the same mesh). Without a state B, or
+    where the model does not apply to the design, the figure says so. Returns the distances [mm] and the
+    model's handle rotation [deg], or None."""
     from curvefold.studies.run import PSEUDOCREASE_BRANCHES
     from curvefold.viz.states import plot_overlay
     from curvefold.viz.study_style import plot_message
@@ -262,7 +276,13 @@ def write_state_b_figure(target: Path, b: StablePicture | None, title: str) -> d
         return None
     design = b.hinge.design
     folded = PSEUDOCREASE_BRANCHES[b.record["branch"]]
-    model = pseudocrease_state(design.surface, design.lower, design.upper, folded, design.panel_mesh.vertices)
+    try:
+        model = pseudocrease_state(
+            design.surface, design.lower, design.upper, folded, design.panel_mesh.vertices
+        )
+    except ValueError as err:  # not planar creases, or no pseudocrease plane inside the panel
+        plot_message(target, f"{title}: state B against the sharp-pseudocrease model (Fig. 3C)", str(err))
+        return None
     simulated = b.panel()
     distance = np.linalg.norm(model.panel_points - simulated["panel"][0], axis=1)
     result = {
