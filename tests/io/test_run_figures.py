@@ -12,6 +12,8 @@ from PIL import Image
 
 from curvefold.designs.presets import PRESETS
 from curvefold.studies.hinge import build_hinge_model
+from curvefold.studies.landscape import Branch, BranchPoint
+from curvefold.studies.physical_path import PhysicalPath
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
 from curvefold.studies.run import RunOptions, run_study
 from curvefold.studies.run_figures import stable_pictures, state_b, tracked_circle_radius
@@ -105,3 +107,41 @@ def test_the_stable_states_are_pictured_where_they_are(small_run):
     assert len(panel["handles"]) == 2
     bottom_designed = hinge.design.handle_points(hinge.design.states[0])["bottom_handle"]
     assert np.allclose(panel["handles"][0][0], bottom_designed)
+
+
+@pytest.mark.slow
+def test_a_state_found_only_in_the_catalogue_is_pictured_from_it(small_run):
+    """Another route to the same picture: with the path cut to its first branch, state A is found only in
+    a catalogue (here made of the path's own points beyond the snap) and solved at φ* from there; it is
+    the same equilibrium as the one solved from the path."""
+    _, summary, hinge, path, rows = small_run
+    full, _, _ = stable_pictures(hinge, path, rows, summary)
+    first = [i for i, r in enumerate(rows) if r["branch"] == rows[0]["branch"]]
+    cut_rows = [rows[i] for i in first]
+    cut_path = PhysicalPath([path.points[i] for i in first])
+    others = [p for i, p in enumerate(path.points) if i not in set(first)]
+    points = [
+        BranchPoint(
+            p.phi,
+            p.energy,
+            p.stretching,
+            p.bending,
+            0.0,
+            p.y,
+            p.z,
+            p.negative_eigenvalues,
+            p.folds,
+            p.branch,
+            p.state,
+        )
+        for p in others
+    ]
+    catalogue = [Branch("B1", "the path beyond the snap", points, ("end", "end"))]
+    without, _, unpictured = stable_pictures(hinge, cut_path, cut_rows, summary)
+    with_catalogue, _, none = stable_pictures(hinge, cut_path, cut_rows, summary, catalogue)
+    one_crease = [s for s in summary["distinct_stable_states"] if s["branch"] in ("1", "1'")]
+    assert one_crease and [s["phi_deg"] for s in unpictured] == [s["phi_deg"] for s in one_crease]
+    assert not none and len(with_catalogue) == len(full) == len(without) + len(one_crease)
+    for a, b in zip(full, with_catalogue, strict=True):
+        assert a.name == b.name
+        assert b.hinge.model.energy(b.state) == pytest.approx(a.hinge.model.energy(a.state), rel=1e-6)

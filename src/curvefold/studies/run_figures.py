@@ -14,6 +14,7 @@ gives the angle, not the shape).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from curvefold.geometry.rigid import apply, fit_rigid_motion, signed_rotation_an
 from curvefold.mechanics import State
 from curvefold.mechanics.minimize import MinimizationDidNotConverge
 from curvefold.studies.hinge import HingeModel, build_hinge_model
+from curvefold.studies.landscape import Branch
 from curvefold.studies.physical_path import (
     Equilibrium,
     PathFollowingFailed,
@@ -109,18 +111,23 @@ def handle_surfaces(design: Design, top_pose: np.ndarray) -> list[tuple[np.ndarr
 
 
 def stable_pictures(
-    hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict
+    hinge: HingeModel,
+    path: PhysicalPath,
+    rows: list[dict],
+    summary: dict,
+    catalogue: Sequence[Branch] = (),
 ) -> tuple[list[StablePicture], list[dict], list[dict]]:
     """The pictures of the designed state (the path's start), of every distinct stable state and of the
     folded state, each solved at its φ*; the records of every stable state (the designed one, the
     distinct ones and the folded one, in order of φ*), with the tracked point of those solved; and the
     records of those not pictured for want of a shape.
 
-    A distinct stable state with a path point of its branch within `NEAR_DEG` is solved from that point;
-    the one that is the folded state (same branch, φ* within `SAME_STATE_DEG`), or the folded state when
-    no distinct one is, from the stretch-free prediction; any other (found off the path) is not pictured.
-    A state of the branch of one already pictured and within `SAME_STATE_DEG` of it (the same state found
-    twice) is not pictured again; those found on the path are pictured first."""
+    A distinct stable state with a path point of its branch within `NEAR_DEG` is solved from that point,
+    else from the nearest stable point of its branch name in the `catalogue` (the traced branches, with
+    their states) within `NEAR_DEG`; the one that is the folded state (same branch, φ* within
+    `SAME_STATE_DEG`), or the folded state when no distinct one is, from the stretch-free prediction; any
+    other is not pictured. A state of the branch of one already pictured and within `SAME_STATE_DEG` of it
+    (the same state found twice) is not pictured again; those found on the path are pictured first."""
     start = {k: rows[0][k] for k in ("branch", "phi_deg", "energy", "track_y", "track_z")}
     pictures = [
         StablePicture(
@@ -154,6 +161,11 @@ def stable_pictures(
             model, state = hinge, p.state
             if not solved:
                 drawn_at = f" (drawn at φ = {rows[i]['phi_deg']:.1f}°: not solved at φ*)"
+        elif (near := _catalogue_point(catalogue, s)) is not None:
+            p, solved = _solved_at(hinge, near, s["phi_deg"])
+            model, state = hinge, p.state
+            if not solved:
+                drawn_at = f" (drawn at φ = {math.degrees(near.phi):.1f}°: not solved at φ*)"
         elif folded_state:
             try:
                 model, state = _folded(hinge, s["phi_deg"])
@@ -172,6 +184,37 @@ def stable_pictures(
         pictures.append(StablePicture(records[-1], model, state, name))
     pictures[1:] = sorted(pictures[1:], key=lambda p: p.record["phi_deg"])
     return pictures, sorted(records, key=lambda r: r["phi_deg"]), unpictured
+
+
+def _catalogue_point(catalogue: Sequence[Branch], s: dict) -> Equilibrium | None:
+    """The catalogue's stable point named as the state `s` nearest to its φ* (within `NEAR_DEG`), as an
+    equilibrium to continue from; None if there is none."""
+    points = [
+        q
+        for b in catalogue
+        for q in b.points
+        if q.label == s["branch"]
+        and q.negative_eigenvalues == 0
+        and abs(math.degrees(q.phi) - s["phi_deg"]) <= NEAR_DEG
+    ]
+    if not points:
+        return None
+    q = min(points, key=lambda q: abs(math.degrees(q.phi) - s["phi_deg"]))
+    direction = "load" if s["phi_deg"] >= math.degrees(q.phi) else "unload"
+    return Equilibrium(
+        q.phi,
+        q.energy,
+        q.stretching,
+        q.bending,
+        q.y,
+        q.z,
+        0,
+        q.folds,
+        q.label,
+        direction,
+        q.state,
+        crease=q.crease,
+    )
 
 
 def _folded(hinge: HingeModel, phi_deg: float) -> tuple[HingeModel, State]:
@@ -199,14 +242,23 @@ def state_b(pictures: list[StablePicture]) -> StablePicture | None:
 
 
 def write_figures(
-    out: Path, hinge: HingeModel, path: PhysicalPath, rows: list[dict], summary: dict, branch_rows: list[dict]
+    out: Path,
+    hinge: HingeModel,
+    path: PhysicalPath,
+    rows: list[dict],
+    summary: dict,
+    branch_rows: list[dict],
+    catalogue: Sequence[Branch] = (),
 ) -> None:
+    """Every figure of a run into folder `out` (module docstring), from the path's `rows`, the
+    `summary`, the catalogue's `branch_rows` and, to picture the stable states found only there, the
+    `catalogue` itself."""
     from curvefold.viz import energy_figures, trace_figures
     from curvefold.viz.states import plot_states
 
     title = f"curvefold {hinge.design.name}"
     jumps = summary["jumps"]
-    pictures, stars, unpictured = stable_pictures(hinge, path, rows, summary)
+    pictures, stars, unpictured = stable_pictures(hinge, path, rows, summary, catalogue)
     energy_figures.plot_energy_vs_rotation(
         out / "energy_vs_rotation.png",
         rows,
@@ -244,7 +296,7 @@ def write_figures(
     energy_figures.plot_energy_split(out / "energy_split.png", rows, jumps, title)
     energy_figures.plot_moment(out / "moment.png", rows, title, jumps=jumps)
     note = (
-        "\nnot pictured (found off the path, no shape at hand): "
+        "\nnot pictured (no shape at hand): "
         + ", ".join(f"{s['branch']} at φ* = {s['phi_deg']:.1f}°" for s in unpictured)
         if unpictured
         else ""
