@@ -1,8 +1,8 @@
 """Regenerate the documentation figures: `python docs/make_figures.py` (writes docs/figures/).
 
-`python docs/make_figures.py --run` also copies the figures of a default `curvefold run reference` to
+`python docs/make_figures.py --run` instead copies the figures of a default `curvefold run reference` to
 docs/figures/run_reference_*.png: from the results folder given by `--from FOLDER` (what
-`curvefold run reference --out FOLDER` wrote), else from a fresh run (1–3 minutes on 2 cores).
+`curvefold run reference --out FOLDER` wrote), else from a fresh run (2–7 minutes on 2 cores).
 """
 
 from __future__ import annotations
@@ -90,17 +90,18 @@ def run_figures(results: Path | None) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--run", action="store_true", help="also the figures of a default reference run")
+    parser.add_argument("--run", action="store_true", help="only the figures of a default reference run")
     parser.add_argument("--from", dest="results", type=Path, help="that run's results folder (else run it)")
     args = parser.parse_args()
     FIGURES.mkdir(exist_ok=True)
+    if args.run:
+        run_figures(args.results)
+        return
     conventions_figure(FIGURES / "conventions.png")
     with tempfile.TemporaryDirectory() as tmp:
         write_design(reference(), Path(tmp))
         shutil.copy(Path(tmp) / "design.png", FIGURES / "reference_states.png")
         shutil.copy(Path(tmp) / "pattern.png", FIGURES / "reference_pattern.png")
-    if args.run:
-        run_figures(args.results)
 
 
 if __name__ == "__main__":
