@@ -400,7 +400,7 @@ def test_a_run_killed_with_sigkill_resumes(small_run, tmp_path):
         ("design = 5", "design must be a table of the preset's design parameters.*got 5"),
         ('[design]\ntheta = "steep"', "design.theta must be a number, got 'steep'"),
         ("[design]\nn_arcs = 3", "design.n_arcs is not a parameter of preset 'reference'"),
-        ("preset = 5", "preset must be one of: reference, long-hinge, cone-hinge, got 5"),
+        ("preset = 5", "preset must be one of: reference, long-hinge, cone-hinge, .*got 5"),
         ("branches = 1", "branches must be true or false, got 1"),
         ("perturbations = [{phi_deg = 40.0, force = [0.0, 0.0, 1.0]}]", r"missing: direction"),
         ('perturbations = [{phi_deg = 40.0, direction = "load", force = [0.0, 1.0]}]', r"force must be 3"),
