@@ -184,7 +184,7 @@ def test_a_traced_branch_ends_its_stable_part_at_the_limit_point_where_the_path_
         [Seed(before.state, "before the snap")],
         (-10.0, 40.0),
         max_step_deg=2.0,
-        max_points=10,
+        max_points=20,
         switch_depth=0,
     )
     limits = [c for c in branch.critical_points if c["kind"] == "limit" and c["located"]]
