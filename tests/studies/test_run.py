@@ -39,6 +39,8 @@ def test_results_folder_is_complete(full_run):
         "moment.png",
         "branches.csv",
         "branch_catalogue.png",
+        "stable_states.png",
+        "state_b_vs_pseudocrease.png",
     ):
         assert (out / name).is_file(), name
     assert len(list((out / "states").glob("point_*.vtu"))) == summary["equilibria"]

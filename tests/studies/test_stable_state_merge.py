@@ -93,3 +93,20 @@ def test_catalogue_stable_states_are_zero_moments_between_stable_points():
         ("1", 11.0, "catalogue (a)"),
         ("2", 40.5, "catalogue (d)"),
     ]
+
+
+def test_a_coarse_catalogue_finding_merges_within_its_bracket():
+    """A catalogue curve steps up to 5°: its interpolated zero of M may sit 0.3° and 2 % of energy away
+    from the path's finding of the same state; within its bracket it is the same state, beyond it not."""
+    path = {**_state("1", 17.19, "load", 39.49), "bracket_deg": 0.02, "bracket_energy": 0.001}
+    coarse = {
+        "branch": "1",
+        "phi_deg": 16.92,
+        "energy": 40.3,
+        "found": "catalogue (B1: 1)",
+        "bracket_deg": 4.1,
+        "bracket_energy": 1.2,
+    }
+    far = {**coarse, "phi_deg": 12.0, "found": "catalogue (B2: 1)"}
+    merged = distinct_stable_states([path, coarse, far])
+    assert [m["found_on"] for m in merged] == [["catalogue (B2: 1)"], ["load", "catalogue (B1: 1)"]]

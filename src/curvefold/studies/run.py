@@ -5,14 +5,18 @@ Results folder:
 * ``config.toml``: every option, defaults included (rerun with ``curvefold run --config config.toml``);
 * ``summary.json``: stable states of the unloaded structure (M = 0, stable with φ free) along the
   physical path (``stable_states``, as found on loading and on unloading; ``distinct_stable_states``, each
-  state once, with the directions it was found on), the both-creases-folded state relaxed from the
-  stretch-free prediction (:mod:`curvefold.studies.folded_state`), barriers, peak moment, initial
-  stiffness, snaps, branches, mesh, timings;
+  state once, with where it was found: loading, unloading, a catalogue curve, the relaxed stretch-free
+  state), the both-creases-folded state relaxed from the stretch-free prediction
+  (:mod:`curvefold.studies.folded_state`), barriers, the route to both creases folded
+  (``route_to_both_folded``), peak moment, initial stiffness, snaps, branches, the branch catalogue,
+  mesh, timings; branch names from :mod:`curvefold.studies.branch_names`;
 * ``equilibria.csv``: every equilibrium of the physical path;
 * ``states/point_XXXX.vtu`` + ``states.pvd``: the panel at each equilibrium with per-face stretching,
   bending and total energy densities [N·mm/mm²] (ParaView opens the .pvd as a time series in φ);
-* figures: ``energy_vs_rotation.png``, ``handle_trace.png``, ``branches_3d.png``, ``energy_split.png``,
-  ``moment.png``, ``stable_states.png``;
+* ``branches.csv``: every point of the branch catalogue;
+* figures (:mod:`curvefold.studies.run_figures`): ``energy_vs_rotation.png`` and ``branch_catalogue.png``
+  (Fig. 2E), ``handle_trace.png`` (3A), ``branches_3d.png`` (3B), ``state_b_vs_pseudocrease.png`` (3C),
+  ``stable_states.png``, ``energy_split.png``, ``moment.png``;
 * ``checkpoint.jsonl``: every finished equilibrium, snap and branch as it is found, one JSON line each
   (:mod:`curvefold.studies.records`; no pickle). A rerun with the same options resumes from it (a last
   record cut short by a kill is dropped, and the run says so); a rerun with other options refuses to mix
@@ -376,7 +380,11 @@ def _zero_moment(first: dict, second: dict) -> dict | None:
     if not (a["moment"] < 0 <= b["moment"] or a["moment"] <= 0 < b["moment"]):
         return None
     w = -a["moment"] / (b["moment"] - a["moment"])
-    return {k: a[k] + w * (b[k] - a[k]) for k in _STATE_VALUES if k in a}
+    state = {k: a[k] + w * (b[k] - a[k]) for k in _STATE_VALUES if k in a}
+    # how far apart the two points are: the interpolation's uncertainty (large on the catalogue's steps)
+    state["bracket_deg"] = b["phi_deg"] - a["phi_deg"]
+    state["bracket_energy"] = abs(b["energy"] - a["energy"])
+    return state
 
 
 def _stable_states(rows: list[dict]) -> list[dict]:
@@ -431,10 +439,15 @@ SAME_STATE_ENERGY = 0.01
 
 
 def _same_state(a: dict, b: dict, tol_deg: float) -> bool:
+    """Same branch, φ* within `tol_deg` and energies within `SAME_STATE_ENERGY`, each widened by the
+    brackets the two findings were interpolated in."""
+    bracket = max(a.get("bracket_deg", 0.0), b.get("bracket_deg", 0.0))
+    energy_bracket = max(a.get("bracket_energy", 0.0), b.get("bracket_energy", 0.0))
+    scale = max(abs(a["energy"]), abs(b["energy"]), 1.0)
     return (
         a["branch"] == b["branch"]
-        and abs(a["phi_deg"] - b["phi_deg"]) <= tol_deg
-        and abs(a["energy"] - b["energy"]) <= SAME_STATE_ENERGY * max(abs(a["energy"]), abs(b["energy"]), 1.0)
+        and abs(a["phi_deg"] - b["phi_deg"]) <= tol_deg + bracket
+        and abs(a["energy"] - b["energy"]) <= SAME_STATE_ENERGY * scale + energy_bracket
     )
 
 
@@ -697,7 +710,7 @@ def run_study(
     if branch_rows:
         _write_table(partial / "branches.csv", branch_rows)
     _write_states(partial, hinge, path)
-    write_figures(partial, hinge, path, rows, summary, branch_rows)
+    write_figures(partial, hinge, path, rows, summary, branch_rows, catalogue)
     (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     folder.publish(plan)
     return summary
