@@ -219,7 +219,7 @@ def applications(names: tuple[str, ...] = ("flip-switch", "push-switch", "snap-b
 
     print(
         " preset       mesh [mm]  vertices  φ_max  stable states φ* [deg] (branch)  folded φ_rest  "
-        "barrier / reverse [N·mm]"
+        "barrier / reverse [N·mm]  moment to switch / back [N·mm]"
     )
     for name in names:
         d = PRESETS[name]()
@@ -230,7 +230,7 @@ def applications(names: tuple[str, ...] = ("flip-switch", "push-switch", "snap-b
         print(
             f" {name:11}  {d.mesh_size:9g}  {r['vertices']:8}  {phi_max:5g}  0.0 (0), {states:28}  "
             f"{fmt(r['folded_state']['phi_rest_deg'])}  {fmt(r['barrier'])} / {fmt(r['reverse_barrier'])}  "
-            f"({r['wall_time_s']:.0f} s)",
+            f"{fmt(r['switch_moment'])} / {fmt(r['return_moment'])}  ({r['wall_time_s']:.0f} s)",
             flush=True,
         )
 

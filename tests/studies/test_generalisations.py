@@ -48,4 +48,6 @@ def test_long_hinge_has_both_stretch_free_states_stable_and_a_barrier_between():
         s["branch"] == folded["branch"] and abs(s["phi_deg"] - 100.0) < 2.0 for s in r["stable_states"]
     )
     assert r["barrier"] > folded["energy"] > 0 and r["reverse_barrier"] > 0
+    # turning the handle to switch takes a positive moment, and switching back a negative one
+    assert r["switch_moment"] > 0 > r["return_moment"]
     assert any(j["direction"] == "load" and j["to_branch"] == folded["branch"] for j in r["jumps"])

@@ -45,7 +45,10 @@ def hinge_transition(
         energy, branch), ``barrier`` [N·mm]: the highest energy on the loading path before it lands on
         the folded state's branch, above the designed state's (None if it never lands there within
         φ_max), ``reverse_barrier`` [N·mm]: the highest energy on the unloading path while it stays on
-        that branch, above the relaxed folded state's (None if unloading never leaves it), the
+        that branch, above the relaxed folded state's (None if unloading never leaves it),
+        ``switch_moment`` [N·mm]: the largest moment M on the loading path before it lands there (what
+        it takes to switch, turning the handle) and ``return_moment`` [N·mm]: the most negative M on
+        the unloading path while on that branch (to switch back; None as the barriers), the
         ``jumps`` (direction, from/to branch, phi_from_deg, energy_before), mesh vertices and wall time.
     """
     started = time.perf_counter()
@@ -58,6 +61,7 @@ def hinge_transition(
     loading = [r for r in rows if r["direction"] == "load"]
     landed = next((i for i, r in enumerate(loading) if r["branch"] == branch), None)
     barrier = None if landed is None else max(r["energy"] for r in loading[:landed]) - loading[0]["energy"]
+    switch = None if landed is None else max(r["moment"] for r in loading[:landed])
     unloading = [r for r in rows if r["direction"] == "unload"]
     left = next(
         (
@@ -67,10 +71,11 @@ def hinge_transition(
         ),
         None,
     )
-    reverse = None
+    reverse = back = None
     if left is not None and folded.energy is not None:
-        on_branch = [r["energy"] for r in unloading if r["branch"] == branch]
-        reverse = max([*on_branch, left.energy_before]) - folded.energy
+        on_branch = [r for r in unloading if r["branch"] == branch]
+        reverse = max([*(r["energy"] for r in on_branch), left.energy_before]) - folded.energy
+        back = min([*(r["moment"] for r in on_branch), left.moment_before])
     return {
         "stable_states": [
             {k: s[k] for k in ("branch", "phi_deg", "energy", "stretching", "bending", "found_on")}
@@ -84,6 +89,8 @@ def hinge_transition(
         },
         "barrier": barrier,
         "reverse_barrier": reverse,
+        "switch_moment": switch,
+        "return_moment": back,
         "jumps": [
             {
                 "direction": j.direction,
