@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from curvefold.studies.run import FOLDED_FINDING, RUN_MESH_MM, RunOptions, run_study
+from curvefold.studies.run import FOLDED_FINDING, RUN_MESH_MM, START_FINDING, RunOptions, run_study
 
 
 def _options() -> RunOptions:
@@ -60,12 +60,15 @@ def test_results_folder_is_complete(full_run):
     on_path = [f for d in distinct for f in d["found_on"] if f in ("load", "unload")]
     assert len(on_path) <= len(summary["stable_states"])
     assert all(
-        f in ("load", "unload", FOLDED_FINDING) or f.startswith("catalogue (B")
+        f in ("load", "unload", FOLDED_FINDING, START_FINDING) or f.startswith("catalogue (B")
         for d in distinct
         for f in d["found_on"]
     )
     for s in summary["stable_states"]:
         assert any(d["branch"] == s["branch"] and abs(d["phi_deg"] - s["phi_deg"]) <= 0.5 for d in distinct)
+    # the designed state is a stable state of the released handle (M = 0 there by construction)
+    [designed] = [d for d in distinct if START_FINDING in d["found_on"]]
+    assert designed["branch"] == "0" and designed["phi_deg"] == 0.0 and abs(designed["energy"]) < 1e-9
 
 
 def test_quick_skips_the_catalogue_unless_asked():

@@ -418,6 +418,19 @@ def _catalogue_stable_states(branch_rows: list[dict]) -> list[dict]:
     return states
 
 
+def _start_finding(rows: list[dict]) -> list[dict]:
+    """The path's start as a finding of a stable state when the released handle would stay there (M = 0
+    to round-off: the designed rest shape; a flat-cut sheet pushes on its handle at φ = 0)."""
+    start, scale = rows[0], max(abs(r["moment"]) for r in rows)
+    if abs(start["moment"]) > 1e-6 * max(scale, 1e-300):
+        return []
+    values = {k: start[k] for k in _STATE_VALUES if k in start}
+    return [{**values, "branch": start["branch"], "found": START_FINDING}]
+
+
+START_FINDING = "start (as designed)"
+
+
 def _folded_finding(folded: FoldedRest) -> list[dict]:
     """The relaxed stretch-free folded state as a finding of a stable state (none where it was not found)."""
     if folded.phi_rest_deg is None:
@@ -680,7 +693,7 @@ def run_study(
         "initial_state": _initial_state(hinge, path.points[0]),
         "stable_states": stable,
         "distinct_stable_states": distinct_stable_states(
-            stable + _catalogue_stable_states(branch_rows) + _folded_finding(folded)
+            _start_finding(rows) + stable + _catalogue_stable_states(branch_rows) + _folded_finding(folded)
         ),
         "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
