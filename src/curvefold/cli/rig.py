@@ -102,7 +102,7 @@ def rig(
     Writes rig.csv (u, F, moment at the handle, φ, stable, branch, …), summary.json (peak forces, snaps
     with u and F before and after and the energy released, the machine's work, the dissipated energy),
     rig_force.png (F–u: loading solid, unloading dotted, snaps, hysteresis shaded), rig_shapes.png (the
-    shapes at the force peaks), config.toml and manifest.json. Default mesh 3 mm.
+    shapes at the force peaks), config.toml and manifest.json. Default mesh 4 mm.
     """
     from curvefold.mechanics import NewtonDidNotConverge
     from curvefold.mechanics.minimize import MinimizationDidNotConverge

@@ -100,9 +100,9 @@ __all__ = [
     "run_rig",
 ]
 
-# the rig's default mesh [mm] when the design does not name one (the quick mesh of `curvefold run`): a
-# 60 mm cycle on the 4 mm mesh took 50–240 s on 2 shared cores (docs/rig.md)
-RIG_MESH_MM = 3.0
+# the rig's default mesh [mm] when the design does not name one: a 60 mm cycle of the reference on it
+# took 50–240 s on 2 shared cores; on the 3 mm mesh a 45 mm cycle ran for over 20 minutes (docs/rig.md)
+RIG_MESH_MM = 4.0
 
 
 @dataclass
