@@ -257,7 +257,7 @@ def bench(
 ) -> Design:
     """A metre-scale reconfigurable bench (Fig. 5H): the reference sample scaled 20 times (R = 1.1 m,
     1.2 m wide), a 10 mm polycarbonate sheet (E = 2300 MPa, ν = 0.37), seat and back the two handles at
-    2·(180° − 2θ) = 100° when unfolded from flat shipping."""
+    2·(180° − 2θ) = 100° in the folded state."""
     return _on_arc({"preset": "bench", **locals()})
 
 
