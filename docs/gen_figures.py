@@ -148,6 +148,9 @@ def _periods_table(build, name: str, counts: list[int], path: Path, step: float 
             flush=True,
         )
         rows.append((n, r["barrier"], r["reverse_barrier"]))
+    if not rows:
+        print("no path could be followed: no figure")
+        return
     fig = Figure(figsize=(5, 4))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
