@@ -76,3 +76,14 @@ def test_design_bump_options_are_refused_where_they_do_not_apply(tmp_path):
     ):
         result = runner.invoke(app, [*args, "--out", str(tmp_path / "bad")])
         assert result.exit_code == 2 and word in result.output and "Traceback" not in result.output
+
+
+def test_design_prints_handles_four_sheets_thick_for_thick_sheets(tmp_path):
+    """The default printed handle is 4 mm, or 4t where the sheet is thicker than 1 mm (the bench's 10 mm
+    sheet would not fit a 4 mm handle's slot)."""
+    for t, expected in (("0.5", 4.0), ("2", 8.0)):
+        out = tmp_path / t
+        result = runner.invoke(app, ["design", "reference", "--t", t, "--mesh-size", "3", "--out", str(out)])
+        assert result.exit_code in (0, 1), result.output
+        record = json.loads((out / "design.json").read_text())
+        assert record["fabrication"]["handle_thickness"]["value"] == expected

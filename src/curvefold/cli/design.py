@@ -58,7 +58,13 @@ def design(
         ),
     ] = None,
     clearance: Annotated[float, typer.Option(help="Slot clearance over the sheet thickness \\[mm].")] = 0.2,
-    handle_thickness: Annotated[float, typer.Option(help="Printed handle thickness \\[mm].")] = 4.0,
+    handle_thickness: Annotated[
+        float | None,
+        typer.Option(
+            help="Printed handle thickness \\[mm] (default: 4 mm, or 4t for sheets thicker than 1 mm).",
+            show_default=False,
+        ),
+    ] = None,
     slot_depth: Annotated[
         float | None, typer.Option(help="Slot depth into the handle \\[mm] (default 0.8 × handle width).")
     ] = None,
@@ -104,7 +110,9 @@ def design(
             else:
                 warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         with console.status(f"building {preset} ..."):
-            record = write_design(d, folder, FabricationOptions(clearance, handle_thickness, slot_depth))
+            # a printed handle four sheets thick at least: the metre-scale bench's 10 mm sheet needs 40 mm
+            thick = handle_thickness if handle_thickness is not None else max(4.0, 4.0 * d.thickness)
+            record = write_design(d, folder, FabricationOptions(clearance, thick, slot_depth))
     except (DesignParameterError, InvalidCreaseError, InfeasibleStateError, ValueError) as err:
         _fail(escape(str(err)))
 
