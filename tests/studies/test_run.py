@@ -136,3 +136,20 @@ def test_perturbations_round_trip_and_bad_ones_are_refused(tmp_path):
     ):
         with pytest.raises(ValueError, match=match):
             RunOptions(perturbations=[bad]).check()
+
+
+def test_the_run_mesh_follows_the_size_of_the_preset():
+    """The bench is the reference ×20: its run mesh is 20× coarser, so both have about as many vertices
+    (it was meshed at 2.25 mm: 159 000 vertices); a given g does not move the mesh (a sweep over g keeps
+    one mesh), a given mesh_size wins."""
+    from curvefold.designs.presets import PRESETS
+
+    bench = RunOptions(preset="bench").resolved().design
+    assert bench["mesh_size"] == pytest.approx(20 * RUN_MESH_MM)
+    sizes = [
+        PRESETS[p](mesh_size=RunOptions(preset=p).resolved().design["mesh_size"]).mesh_estimate().vertices
+        for p in ("reference", "bench")
+    ]
+    assert sizes[1] == pytest.approx(sizes[0], rel=0.1)
+    assert RunOptions(design={"g": 4.0}).resolved().design["mesh_size"] == RUN_MESH_MM
+    assert RunOptions(preset="bench", design={"mesh_size": 50.0}).resolved().design["mesh_size"] == 50.0

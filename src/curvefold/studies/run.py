@@ -71,6 +71,7 @@ __all__ = ["RunOptions", "check_results_folder", "run_study"]
 # (docs/study.md), and the whole study (path and branch catalogue) fits in 5 minutes on 2 cores even
 # when the machine is slow (205 s, when a 2 mm run took 300 s)
 RUN_MESH_MM = 2.25
+REFERENCE_GAP_MM = 6.0  # the run's meshes are these sizes at this gap g, in proportion to g elsewhere
 QUICK_MESH_MM = 3.0
 # the largest steps along a branch [deg] and step budget per direction that a run accepts
 MAX_STEP_DEG = 10.0
@@ -125,16 +126,27 @@ class RunOptions:
     quick: bool = False
 
     def resolved(self) -> RunOptions:
-        """The options actually used: the run's mesh (2.25 mm; --quick: 3 mm, with 4° steps and snaps
-        released 0.1° past their critical point) unless given explicitly."""
+        """The options actually used: the run's mesh unless given explicitly — 2.25 mm (--quick: 3 mm,
+        with 4° steps and snaps released 0.1° past their critical point) for the reference's size (its
+        gap g = 6 mm), in proportion to the preset's default g for a preset of another size (the 20×
+        bench gets a 20× mesh)."""
         branches = (not self.quick) if self.branches is None else self.branches
+        size = self._size_scale()
         if not self.quick:
             return dataclasses.replace(
-                self, design={"mesh_size": RUN_MESH_MM, **self.design}, branches=branches
+                self, design={"mesh_size": RUN_MESH_MM * size, **self.design}, branches=branches
             )
-        design = {"mesh_size": QUICK_MESH_MM, **self.design}
+        design = {"mesh_size": QUICK_MESH_MM * size, **self.design}
         steps = {"max_step_deg": max(self.max_step_deg, 4.0), "phi_tol_deg": max(self.phi_tol_deg, 0.1)}
         return dataclasses.replace(self, design=design, branches=branches, **steps)
+
+    def _size_scale(self) -> float:
+        """The preset's default gap g over the reference's: the size of the sample the preset makes (1
+        for a preset without g, or an unknown preset: the checks name it later). The given g is not
+        used, so that a sweep over g keeps one mesh."""
+        preset = PRESETS.get(self.preset) if isinstance(self.preset, str) else None
+        default = inspect.signature(preset).parameters.get("g") if preset is not None else None
+        return 1.0 if default is None else float(default.default) / REFERENCE_GAP_MM
 
     def key(self) -> str:
         """Hash of the options (as validated: numbers as floats) and version: a checkpoint is reused only
@@ -665,9 +677,12 @@ def run_study(
     for s in stable:
         if s["branch"] in PSEUDOCREASE_BRANCHES:
             i = nearest_row(rows, s)
-            s["pseudocrease"] = pseudocrease_band(
-                hinge, path.points[i].state, PSEUDOCREASE_BRANCHES[s["branch"]]
-            )
+            try:
+                s["pseudocrease"] = pseudocrease_band(
+                    hinge, path.points[i].state, PSEUDOCREASE_BRANCHES[s["branch"]]
+                )
+            except ValueError as err:  # the model's plane does not cut this design's panel
+                s["pseudocrease"] = {"error": str(err)}
     deflation = []
     if used.deflation:
         for state in stable:
