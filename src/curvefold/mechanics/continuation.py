@@ -15,10 +15,13 @@ with the constraint c(q, λ) = 0 of the method:
   or a rigid-body DOF) or a function of the positions (relinearised at every corrector iterate).
 
 The bordered matrix is factorised by SuperLU with pivoting (it stays regular at limit points where H is
-singular); the inertia of H itself is computed at every converged point (symmetric factorisation). Step sizes
-adapt to the number of corrector iterations. Every :class:`PathPoint` keeps its full :class:`State` and unit
-tangent, so a path can be restarted from any point (``continuation(..., start=point)``) — the hook for branch
-switching, which perturbs ``start`` along a critical eigenvector instead of the tangent.
+singular); the inertia of H itself is computed at every converged point (symmetric factorisation), with the
+factorisation of the corrector's last iterate. Step sizes adapt to the number of corrector iterations; in
+arclength the corrector starts from a second-order prediction (the path's curvature from the last change of
+tangent, ``ContinuationOptions.predictor``) on the tangent's constraint plane. Every :class:`PathPoint`
+keeps its full :class:`State` and unit tangent, so a path can be restarted from any point
+(``continuation(..., start=point)``) — the hook for branch switching, which perturbs ``start`` along a
+critical eigenvector instead of the tangent.
 
 Every solver that returns a path (:func:`load_control`, :func:`continuation`, :func:`follow`) checks the
 inertia of each accepted point: ``on_unstable="warn"`` (default) emits one
