@@ -101,7 +101,7 @@ __all__ = [
 ]
 
 # the rig's default mesh [mm] when the design does not name one: a 60 mm cycle of the reference on it
-# took 50–240 s on 2 shared cores; on the 3 mm mesh a 45 mm cycle ran for over 20 minutes (docs/rig.md)
+# took 50–240 s on 2 shared cores; on the 3 mm mesh a 45 mm cycle had not finished after 45 minutes
 RIG_MESH_MM = 4.0
 
 
