@@ -301,3 +301,28 @@ def test_random_designs_are_feasible_or_refused(params):
                 for state in d.states:
                     assert sure_contacts(d, state, thickness) == [], (params, verdicts[index])
     assert time.perf_counter() - start < 30.0
+
+
+def test_a_handle_turned_off_the_hinge_axis_is_a_failed_verdict_not_an_error():
+    """An asymmetric non-planar fixed crease (a spline through four points of the planar one, one moved
+    by 0.2 mm) turns the driven handle about an axis tilted from the hinge axis: the verdicts say so (it
+    raised "the rotation's axis is not parallel" and the CLI exited 2)."""
+    import math
+
+    import numpy as np
+
+    from curvefold.designs.presets import PRESETS, reference
+
+    flat = reference().lower.flat
+    picks = np.linspace(0, len(flat) - 1, 4).astype(int)
+    points = tuple(
+        (float(flat[i, 0]), float(flat[i, 1]) + (0.2 if k == 1 else 0.0)) for k, i in enumerate(picks)
+    )
+    design = PRESETS["bump-crease"](crease_points=points, mesh_size=3.0)
+    verdicts = {v["check"]: v for v in design.verdicts()}
+    turned = verdicts["the driven handle turns about the hinge axis"]
+    assert not turned["ok"] and "from the hinge axis" in turned["detail"]
+    assert design.states[1].axis_tilt > 1e-3
+    assert 0.0 < math.degrees(design.states[1].handle_rotation) < 360.0
+    # a planar design turns about its hinge axis exactly
+    assert reference(mesh_size=3.0).states[1].axis_tilt < 1e-9

@@ -52,7 +52,7 @@ def test_presets_registry():
 def test_verdicts_all_ok(design):
     """Every feasibility verdict of every preset is ok (second state, rigid handles, no intersection)."""
     verdicts = design.verdicts()
-    assert len(verdicts) == 3
+    assert len(verdicts) == 4
     assert all(v["ok"] for v in verdicts), verdicts
 
 

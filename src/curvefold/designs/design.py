@@ -21,6 +21,7 @@ from typing import Literal
 import numpy as np
 import shapely
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 from curvefold.geometry.creases import Crease
 from curvefold.geometry.intersections import (
@@ -75,6 +76,9 @@ class StretchFreeState:
         route: how the state was found.
         crease_mismatch: RMS distance [mm] between the driven crease carried by the panel and the rigid
             driven handle's crease (0 when both handles can stay rigid).
+        axis_tilt: angle [rad] between the driven handle's rotation axis and the design's hinge axis (0
+            when it turns about the hinge axis; `handle_rotation` is then the angle of its rotation,
+            signed by the side of the hinge axis its axis lies on).
     """
 
     name: str
@@ -83,6 +87,7 @@ class StretchFreeState:
     handle_rotation: float
     route: Route
     crease_mismatch: float = 0.0
+    axis_tilt: float = 0.0
 
 
 @dataclass
@@ -199,7 +204,16 @@ class Design:
         else:
             pose, mismatch = fit_rigid_motion(self.upper.xyz, panel_map(self.upper.flat))
         poses = {bottom.name: np.eye(4), top.name: pose}
-        return StretchFreeState("folded", points, poses, self._rotation(pose), route, mismatch)
+        rotvec = Rotation.from_matrix(pose[:3, :3]).as_rotvec()
+        angle = float(np.linalg.norm(rotvec))
+        axis = self.hinge_axis[1] / np.linalg.norm(self.hinge_axis[1])
+        cosine = float(rotvec @ axis) / angle if angle > 1e-12 else 1.0
+        tilt = math.acos(min(1.0, abs(cosine)))
+        if tilt < 1e-6:
+            rotation = self._rotation(pose)
+        else:  # the non-planar crease turns the handle about another axis: said by a verdict
+            rotation = float(np.mod(math.copysign(angle, cosine), 2 * math.pi))
+        return StretchFreeState("folded", points, poses, rotation, route, mismatch, tilt)
 
     def panel_map(self, state: str, route: Route | None = None) -> Callable[[np.ndarray], np.ndarray]:
         """The map of flat panel points (n, 2) [mm] to the panel in the stretch-free state named `state`."""
@@ -288,6 +302,13 @@ class Design:
                     "detail": "; ".join(hits) if hits else "no intersections",
                 }
             )
+        out.append(
+            {
+                "check": "the driven handle turns about the hinge axis",
+                "ok": bool(folded.axis_tilt < 1e-3),
+                "detail": f"its rotation axis is {math.degrees(folded.axis_tilt):.3g}° from the hinge axis",
+            }
+        )
         return out
 
     def handle_points(self, state: StretchFreeState) -> dict[str, np.ndarray]:
