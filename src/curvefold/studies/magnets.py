@@ -56,7 +56,7 @@ from curvefold.mechanics.minimize import minimize
 from curvefold.mechanics.rigid_body import FREE, _Body
 from curvefold.studies.branch_names import labeller
 from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
-from curvefold.studies.physical_path import _at_target, _critical_point, _snap
+from curvefold.studies.physical_path import critical_point_between, equilibrium_at, release_along_mode
 
 __all__ = [
     "CrawlingBias",
@@ -582,14 +582,14 @@ def field_ramp(
                 stable = after.inertia is not None and after.inertia.negative == 0
                 turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
                 if not stable or turned:
-                    critical, mode, kind = _critical_point(hinge, before, after, q_scale)
+                    critical, mode, kind = critical_point_between(hinge, before, after, q_scale)
                     if critical is not before.state:
                         record(_point(mh, critical, 0, direction))
                     marginal = ramp.points[-1]
                     lam = critical.lam + sign * tol / mh.field_max_mt
                     if (lam - lam_target) * sign > 0:
                         lam = lam_target
-                    landed = _point(mh, _snap(hinge, critical, mode, lam), 0, direction)
+                    landed = _point(mh, release_along_mode(hinge, critical, mode, lam), 0, direction)
                     if abs(landed.phi - marginal.phi) > math.radians(0.5):
                         ramp.snaps.append(
                             FieldSnap(
@@ -613,7 +613,9 @@ def field_ramp(
                     current = record(landed)
                     break
                 if (after.lam - lam_target) * sign >= 0:
-                    current = record(_point(mh, _at_target(hinge, before, after, lam_target), 0, direction))
+                    current = record(
+                        _point(mh, equilibrium_at(hinge, before, after, lam_target), 0, direction)
+                    )
                     break
                 current = record(_point(mh, after.state, after.inertia.negative, direction))
                 before = after

@@ -45,13 +45,21 @@ from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 
+# the steps of the state machine (locate, snap, land at a target) are shared with the other drives of a
+# hinge (the test rig's crosshead, the magnets' field ramp): they take any model with the HingeModel's
+# `model`, `design`, `phi` and `fold_angles`
 __all__ = [
+    "SUPERCRITICAL_RELEASE",
     "Equilibrium",
     "Jump",
     "PathFollowingFailed",
     "PhysicalPath",
+    "critical_point_between",
+    "equilibrium_at",
+    "is_snap",
     "perturb",
     "physical_path",
+    "release_along_mode",
 ]
 
 
@@ -162,7 +170,7 @@ def _equilibrium(
 SUPERCRITICAL_RELEASE = 0.1
 
 
-def _is_snap(jump: Jump) -> bool:
+def is_snap(jump: Jump) -> bool:
     """Whether a landing is a snap, not the path going on: it releases energy (1e-4 of the energy), and
     past a bifurcation more than a supercritical branch would (`SUPERCRITICAL_RELEASE`)."""
     released = jump.released
@@ -177,7 +185,7 @@ def _is_snap(jump: Jump) -> bool:
 LOCATE = LocateOptions(eig_tol=1e-3, s_tol=1e-2, rtol=1e-9)
 
 
-def _critical_point(
+def critical_point_between(
     hinge: HingeModel, before: PathPoint, after: PathPoint, q_scale: float
 ) -> tuple[State, NDArray[np.float64], str]:
     """The critical point between stable `before` and `after` (unstable, or past a turn in φ): its state,
@@ -194,7 +202,7 @@ def _critical_point(
     return before.state, vectors[:, 0], kind
 
 
-def _snap(hinge: HingeModel, state: State, mode: NDArray[np.float64], lam: float) -> State:
+def release_along_mode(hinge: HingeModel, state: State, mode: NDArray[np.float64], lam: float) -> State:
     """Leave `state` along `mode`, both ways, minimise at λ; the lower landing wins."""
     model = hinge.model
     # a push along the mode whose largest component is 2 % of the handle width: enough to leave the
@@ -221,7 +229,7 @@ def _snap(hinge: HingeModel, state: State, mode: NDArray[np.float64], lam: float
     return max(tied, key=lambda r: hinge.fold_angles(r.state)[top]).state
 
 
-def _at_target(hinge: HingeModel, before: PathPoint, after: PathPoint, lam: float) -> State:
+def equilibrium_at(hinge: HingeModel, before: PathPoint, after: PathPoint, lam: float) -> State:
     """The equilibrium at exactly λ between two path points that bracket it (interpolated, then Newton)."""
     w = (lam - before.lam) / (after.lam - before.lam)
     guess = State((1 - w) * before.state.q + w * after.state.q, lam, after.state.refs)
@@ -341,16 +349,18 @@ def physical_path(
                 # that went backwards (two folds of an S passed in one step): a critical point was passed
                 turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
                 if not stable or turned:
-                    critical, mode, kind = _critical_point(hinge, before, after, q_scale)
+                    critical, mode, kind = critical_point_between(hinge, before, after, q_scale)
                     if critical is not before.state:
                         record(_equilibrium(hinge, critical, 0, direction, label))
                     marginal = path.points[-1]
                     lam = critical.lam + sign * math.radians(phi_tol_deg) / hinge.phi_max
                     if (lam - lam_target) * sign > 0:
                         lam = lam_target
-                    landed = _equilibrium(hinge, _snap(hinge, critical, mode, lam), 0, direction, label)
+                    landed = _equilibrium(
+                        hinge, release_along_mode(hinge, critical, mode, lam), 0, direction, label
+                    )
                     jump = _jump(hinge, marginal, landed, kind)
-                    if _is_snap(jump):
+                    if is_snap(jump):
                         path.jumps.append(jump)
                         if on_jump:
                             on_jump(jump)
@@ -358,7 +368,7 @@ def physical_path(
                     record(current)
                     break
                 if (after.lam - lam_target) * sign >= 0:
-                    reached = _at_target(hinge, before, after, lam_target)
+                    reached = equilibrium_at(hinge, before, after, lam_target)
                     current = _equilibrium(hinge, reached, 0, direction, label)
                     record(current)
                     break

@@ -80,9 +80,9 @@ from curvefold.studies.hinge import (
 from curvefold.studies.physical_path import (
     SUPERCRITICAL_RELEASE,
     PathFollowingFailed,
-    _at_target,
-    _critical_point,
-    _snap,
+    critical_point_between,
+    equilibrium_at,
+    release_along_mode,
 )
 
 __all__ = [
@@ -597,7 +597,7 @@ def rig_path(
                         on_snap(path.snaps[-1])
                     break
                 if (after.lam - lam_target) * sign >= 0:
-                    reached = _at_target(rig, before, after, lam_target)
+                    reached = equilibrium_at(rig, before, after, lam_target)
                     current = _point(rig, reached, True, direction, True, label)
                     record(current)
                     break
@@ -622,7 +622,7 @@ def _jump(rig, path, steps, before, after, q_scale, sign, direction, label, reco
     """The critical point between stable `before` and `after`, the far branch at the same u, the snap;
     returns the landing (the new current point)."""
     o = rig.options
-    critical, mode, kind = _critical_point(rig, before, after, q_scale)
+    critical, mode, kind = critical_point_between(rig, before, after, q_scale)
     if critical is not before.state:
         record(_point(rig, critical, True, direction, True, label))
     marginal = path.points[-1]
@@ -633,7 +633,7 @@ def _jump(rig, path, steps, before, after, q_scale, sign, direction, label, reco
         found_by = "snap-back traced"
     if landing is None:
         lam = lam_c + sign * o.tol_mm / o.travel_mm
-        snapped = _snap(rig, critical, mode, lam)
+        snapped = release_along_mode(rig, critical, mode, lam)
         # back to the critical u on the far branch, so that the machine's jump is at fixed u
         res = newton(rig.model, State(snapped.q, lam_c, snapped.refs), NewtonOptions(merit="residual"))
         landing = rig.model.commit(res.state) if res.converged and _stable(rig, res.state) else snapped
@@ -687,7 +687,7 @@ def _trace_snap_back(rig, steps, first: PathPoint, lam_c, sign, direction, label
         if stable and prev is not None and prev.stable and (p.lam - lam_c) * sign >= 0:
             if (prev.lam - lam_c) * sign > 0:  # both past u_c: the far branch came back before
                 return None
-            state = _at_target(rig, prev, p, lam_c)
+            state = equilibrium_at(rig, prev, p, lam_c)
             return state if _stable(rig, state) else None
         record(_point(rig, p.state, stable, direction, False, label))
         if not min(o.return_mm / o.travel_mm, 0.0) - 0.05 <= p.lam <= 1.05:
