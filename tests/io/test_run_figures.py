@@ -15,7 +15,7 @@ from curvefold.studies.hinge import build_hinge_model
 from curvefold.studies.landscape import Branch, BranchPoint
 from curvefold.studies.physical_path import PhysicalPath
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
-from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run import FOLDED_FINDING, START_FINDING, RunOptions, run_study
 from curvefold.studies.run_figures import stable_pictures, state_b, tracked_circle_radius
 
 FIGURES = (
@@ -70,7 +70,11 @@ def test_the_stable_states_are_pictured_where_they_are(small_run):
     assert names[0].startswith("designed") and names[-1].startswith("folded")
     # every stable state of the summary is a record, and each is pictured once (all are on the path here)
     assert not unpictured
-    assert len(pictures) == len(records) == 1 + len(summary["distinct_stable_states"])
+    # the designed state and the relaxed folded state are among the summary's distinct states
+    distinct = summary["distinct_stable_states"]
+    assert any(START_FINDING in d["found_on"] for d in distinct)
+    assert any(FOLDED_FINDING in d["found_on"] for d in distinct)
+    assert len(pictures) == len(records) == len(distinct)
     assert [r["phi_deg"] for r in records] == sorted(r["phi_deg"] for r in records)
     radius = tracked_circle_radius(hinge)
     assert radius == 12.0
