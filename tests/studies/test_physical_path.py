@@ -90,3 +90,25 @@ def test_the_first_snap_leaves_branch_0_for_a_one_crease_branch(hinge, loading_p
     # the folded crease names the branch: the top one for "1"
     top = hinge.design.upper.name
     assert (landing.folds[top] / stretch_free[top] > FOLDED_FRACTION) == (landing.branch == "1")
+
+
+def test_a_stable_state_is_solved_where_the_moment_vanishes(hinge):
+    """Between two path points 2.6° apart where M changes sign, the stable state is solved (regula falsi
+    on M(φ), Newton at each φ), not interpolated: the shell relaxed by minimisation at that φ carries no
+    moment (to 1e-6 of the bracket's) and has its energy, below both bracket points' (a stable state of
+    the released handle is a minimum of E along the branch)."""
+    from itertools import pairwise
+
+    from curvefold.studies.run import _zero_moment_solved
+
+    path = physical_path(hinge, [25.0], max_step_deg=4.0)
+    points = [(p.phi, hinge.moment(p.state), p.state, p.branch) for p in path.points]
+    a, b = next((a, b) for a, b in pairwise(points) if a[3] == b[3] and a[1] < 0 <= b[1])
+    solved = _zero_moment_solved(hinge, a[:3], b[:3])
+    phi = math.radians(solved["phi_deg"])
+    assert a[0] < phi < b[0]
+    state = minimize(hinge.model, State(a[2].q, hinge.lam(phi), a[2].refs)).state  # stable by construction
+    assert abs(hinge.moment(state)) < 1e-6 * max(abs(a[1]), abs(b[1]))
+    assert hinge.model.energy(state) == pytest.approx(solved["energy"], rel=1e-9)
+    for other in (a, b):
+        assert solved["energy"] < hinge.model.energy(other[2])

@@ -53,6 +53,7 @@ from curvefold import __version__
 from curvefold.designs.design import Design
 from curvefold.designs.presets import PRESETS
 from curvefold.io.meshes import write_surface_mesh
+from curvefold.mechanics import NewtonOptions, State, factorize, newton
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION
 from curvefold.studies.folded_state import FoldedRest, folded_rest_state
@@ -402,12 +403,12 @@ def _zero_moment(first: dict, second: dict) -> dict | None:
 def _stable_states(rows: list[dict]) -> list[dict]:
     """Zero crossings of M with dM/dφ > 0 along each run of one branch and direction (module docstring)."""
     states = []
-    for first, second in pairwise(rows):
+    for i, (first, second) in enumerate(pairwise(rows)):
         if first["branch"] != second["branch"] or first["direction"] != second["direction"]:
             continue
         state = _zero_moment(first, second)
         if state is not None:
-            states.append({**state, "branch": first["branch"], "direction": first["direction"]})
+            states.append({**state, "branch": first["branch"], "direction": first["direction"], "_row": i})
     # the unloaded start is stable at φ = 0 with M = 0 by construction
     return states
 
@@ -416,7 +417,7 @@ def _catalogue_stable_states(branch_rows: list[dict]) -> list[dict]:
     """The same zero crossings along each catalogue curve, between neighbouring stable points of one fold
     state; ``found`` names the curve."""
     states = []
-    for first, second in pairwise(branch_rows):
+    for i, (first, second) in enumerate(pairwise(branch_rows)):
         if (
             first["branch"] != second["branch"]
             or first["fold_state"] != second["fold_state"]
@@ -426,8 +427,64 @@ def _catalogue_stable_states(branch_rows: list[dict]) -> list[dict]:
             continue
         state = _zero_moment(first, second)
         if state is not None:
-            states.append({**state, "branch": first["fold_state"], "found": f"catalogue ({first['branch']})"})
+            found = f"catalogue ({first['branch']})"
+            states.append({**state, "branch": first["fold_state"], "found": found, "_row": i})
     return states
+
+
+def _solved(hinge: HingeModel, brackets: list[tuple[tuple, tuple]], found: list[dict]) -> list[dict]:
+    """Each finding (with ``_row``: the index of its bracket in `brackets`, each a pair of (φ [rad], M,
+    state) points) solved where M = 0 (:func:`_zero_moment_solved`); kept as interpolated, its bracket
+    said, where that fails."""
+    out = []
+    for s in found:
+        solved = _zero_moment_solved(hinge, *brackets[s.pop("_row")])
+        out.append({**s, **solved} if solved is not None else s)
+    return out
+
+
+def _zero_moment_solved(hinge: HingeModel, a: tuple, b: tuple, iterations: int = 8) -> dict | None:
+    """The stable state where M = 0 between two neighbouring points (φ [rad], M, state) of a path or a
+    catalogue curve, by regula falsi on M(φ), each iterate solved at its φ by Newton from the nearer
+    point: to the solver's tolerance instead of a linear interpolation over a step (up to 4° on the
+    quick path and 5° in the catalogue: the mirror states A and A′ came out 0.13° and 0.5 % apart).
+    None if a solve fails, or the state found is not stable."""
+    (pa, ma, state_a), (pb, mb, state_b) = a, b
+    tol = 1e-8 * max(abs(ma), abs(mb), 1e-300)
+    state = None
+    for _ in range(iterations):
+        phi = pa - ma * (pb - pa) / (mb - ma)
+        near = state_a if abs(phi - a[0]) <= abs(phi - b[0]) else state_b
+        result = newton(
+            hinge.model, State(near.q, hinge.lam(phi), near.refs), NewtonOptions(merit="residual")
+        )
+        if not result.converged:
+            return None
+        state = hinge.model.commit(result.state)
+        m = hinge.moment(state)
+        if abs(m) <= tol:
+            break
+        if (m < 0) == (ma < 0):
+            pa, ma = phi, m
+        else:
+            pb, mb = phi, m
+    ev = hinge.model.evaluate(state, hessian=True)
+    if factorize(ev.hessian).inertia.negative != 0:
+        return None
+    fe = hinge.model.face_energies(state)
+    y, z = hinge.handle_translation(state)
+    return {
+        "phi_deg": math.degrees(hinge.phi(state)),
+        "energy": float(ev.energy),
+        "stretching": float(fe.stretching.sum()),
+        "bending": float(fe.bending.sum()),
+        "crease": float(fe.crease.sum()),
+        "y": y,
+        "z": z,
+        **_tracked_columns(hinge, state),
+        "bracket_deg": 0.0,
+        "bracket_energy": 0.0,
+    }
 
 
 def _start_finding(rows: list[dict]) -> list[dict]:
@@ -673,7 +730,11 @@ def run_study(
         "folded_state_and_branches_s": elapsed - (path_done - started),
     }
     rows = [_row(hinge, p) for p in path.points]
-    stable = _stable_states(rows)
+    path_brackets = [
+        ((a.phi, ra["moment"], a.state), (b.phi, rb["moment"], b.state))
+        for (a, ra), (b, rb) in pairwise(zip(path.points, rows, strict=True))
+    ]
+    stable = _solved(hinge, path_brackets, _stable_states(rows))
     for s in stable:
         if s["branch"] in PSEUDOCREASE_BRANCHES:
             i = nearest_row(rows, s)
@@ -692,6 +753,10 @@ def run_study(
             )
             deflation.append({"phi_deg": rows[i]["phi_deg"], "found": [f.summary() for f in found]})
     barriers = _barriers(rows, stable)
+    points = [p for b in catalogue for p in b.points]
+    catalogue_brackets = [
+        ((a.phi, a.moment, a.state), (b.phi, b.moment, b.state)) for a, b in pairwise(points)
+    ]
     branch_rows = [_branch_row(hinge, b, p) for b in catalogue for p in b.points]
     loading = [r for r in rows if r["direction"] == "load"]
     summary = {
@@ -708,7 +773,10 @@ def run_study(
         "initial_state": _initial_state(hinge, path.points[0]),
         "stable_states": stable,
         "distinct_stable_states": distinct_stable_states(
-            _start_finding(rows) + stable + _catalogue_stable_states(branch_rows) + _folded_finding(folded)
+            _start_finding(rows)
+            + stable
+            + _solved(hinge, catalogue_brackets, _catalogue_stable_states(branch_rows))
+            + _folded_finding(folded)
         ),
         "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
