@@ -56,3 +56,19 @@ def test_a_path_that_never_folds_both_creases_says_so():
     rows = [r for r in ROWS if r["branch"] != "2" and r["phi_deg"] <= 110.0]
     route = _route_to_both_folded(rows, [_jump("load", "0", "1", 8.6, 61.6, 43.0)], STABLE[:2])
     assert route == {"reached": False, "phi_max_deg": 83.0, "branches_on_loading": ["0", "1"]}
+
+
+def test_a_path_that_turns_into_branch_2_without_a_snap_has_reached_it():
+    """The long hinge's loading path folds its second crease as φ grows, without a snap: that is reaching
+    branch 2 too (it was reported as "not reached" while the path went on along branch 2)."""
+    rows = [
+        _row("load", "0", 0.0, 0.0),
+        _row("load", "1", 60.0, 80.0),
+        _row("load", "1", 90.0, 120.0),
+        _row("load", "2", 92.0, 118.0),
+        _row("load", "2", 110.0, 90.0),
+    ]
+    route = _route_to_both_folded(rows, [_jump("load", "0", "1", 59.0, 70.0, 60.0)], [])
+    assert route["reached"] and route["snap_phi_deg"] is None
+    assert route["continuously_at_phi_deg"] == 92.0 and route["from_branch"] == "1"
+    assert abs(route["barrier_from_start"] - 120.0) < 1e-9

@@ -202,10 +202,17 @@ def _route_line(route: dict) -> str:
             f"both creases folded: not reached by rotation up to φ = {route['phi_max_deg']:.1f}° (loading "
             f"stays on branches {', '.join(route['branches_on_loading'])}); drive further with --phi-max"
         )
+    if route["snap_phi_deg"] is None:
+        phi = route["continuously_at_phi_deg"]
+        how = f"turning from branch {route['from_branch']} into 2 at φ = {phi:.2f}°"
+    else:
+        how = (
+            f"snap {route['from_branch']} → 2 at φ = {route['snap_phi_deg']:.2f}° "
+            f"({route['energy_released']:.2f} N·mm released)"
+        )
     text = (
-        f"both creases folded: reached by rotation, snap {route['from_branch']} → 2 at "
-        f"φ = {route['snap_phi_deg']:.2f}° ({route['energy_released']:.2f} N·mm released); barrier from the "
-        f"start {route['barrier_from_start']:.2f} N·mm"
+        f"both creases folded: reached by rotation, {how}; barrier from the start "
+        f"{route['barrier_from_start']:.2f} N·mm"
     )
     if "barrier_from_last_state" in route:
         last = route["last_state_before"]

@@ -245,6 +245,41 @@ def equilibrium_at(hinge: HingeModel, before: PathPoint, after: PathPoint, lam: 
         ) from None
 
 
+# the kind of a snap from where the continuation stalled, its steps shrinking to nothing with the lowest
+# eigenvalue falling towards zero: a limit point too sharp for the corrector to round
+STALLED = "limit point (where the continuation stalled)"
+# the lowest eigenvalue counts as falling towards zero below this fraction of the next one
+STALLED_EIGENVALUE_RATIO = 0.2
+
+
+def _snap_where_stalled(
+    hinge: HingeModel,
+    current: Equilibrium,
+    sign: float,
+    phi_tol_deg: float,
+    lam_target: float,
+    direction: str,
+    label: Callable[[dict[str, float]], str],
+) -> Equilibrium | None:
+    """Where the continuation can take no step at all: if the lowest eigenvalue there is small against
+    the next (the branch is about to end at a limit point the corrector cannot round), release the shell
+    `phi_tol_deg` beyond it along the lowest mode, as at a located critical point. The landing, or None
+    when the lowest mode is not separating or the shell comes back to where it was (no energy released):
+    then the path has failed and says so."""
+    values, vectors = smallest_eigenpairs(hinge.model.evaluate(current.state, hessian=True).hessian, k=2)
+    if not (0.0 <= values[0] < STALLED_EIGENVALUE_RATIO * values[1]):
+        return None
+    lam = current.state.lam + sign * math.radians(phi_tol_deg) / hinge.phi_max
+    if (lam - lam_target) * sign > 0:
+        lam = lam_target
+    try:
+        state = release_along_mode(hinge, current.state, vectors[:, 0], lam)
+    except MinimizationDidNotConverge:
+        return None
+    landed = _equilibrium(hinge, state, 0, direction, label)
+    return landed if is_snap(_jump(hinge, current, landed, STALLED)) else None
+
+
 def perturb(hinge: HingeModel, state: State, force: NDArray[np.float64]) -> State:
     """Push the driven handle with a temporary force (3,) [N] at the state's angle, then let go.
 
@@ -340,10 +375,21 @@ def physical_path(
                 try:
                     after = next(steps)
                 except StopIteration as stop:
-                    raise PathFollowingFailed(
-                        f"path following stopped at φ = {math.degrees(current.phi):.3f}° on branch "
-                        f"{current.branch} ({stop.value}); try a smaller max_step_deg"
-                    ) from None
+                    landed = _snap_where_stalled(
+                        hinge, current, sign, phi_tol_deg, lam_target, direction, label
+                    )
+                    if landed is None:
+                        raise PathFollowingFailed(
+                            f"path following stopped at φ = {math.degrees(current.phi):.3f}° on branch "
+                            f"{current.branch} ({stop.value}); try a smaller max_step_deg"
+                        ) from None
+                    jump = _jump(hinge, current, landed, STALLED)
+                    path.jumps.append(jump)
+                    if on_jump:
+                        on_jump(jump)
+                    current = landed
+                    record(current)
+                    break
                 stable = after.inertia is not None and after.inertia.negative == 0
                 # an unstable point (a bifurcation was crossed), a tangent turned back in φ or a step
                 # that went backwards (two folds of an S passed in one step): a critical point was passed

@@ -908,30 +908,47 @@ BOTH_FOLDED = "2"
 
 
 def _route_to_both_folded(rows: list[dict], jumps: list[Jump], stable: list[dict]) -> dict:
-    """Whether driving the handle reaches both creases folded and, if so, the barriers along that route:
-    the highest energy on the loading path up to the snap onto branch 2, above the start (the designed →
+    """Whether driving the handle reaches both creases folded (by a snap onto branch 2, or turning into it
+    without one) and, if so, the barriers along that route: the highest energy on the loading path up to
+    where it reaches branch 2, above the start (the designed →
     folded barrier) and above the last stable state before it; and, from the lowest both-folded stable
     state the path then finds, the climb along the unloading path to where it snaps off branch 2."""
     loading = [r for r in rows if r["direction"] == "load"]
     snap = next(
         (j for j in jumps if j.direction == "load" and j.to_branch == BOTH_FOLDED != j.from_branch), None
     )
-    if snap is None:
+    # or the loading path turns into branch 2 without a snap (a branch whose second crease folds as φ grows)
+    first = next((i for i, r in enumerate(loading) if i and r["branch"] == BOTH_FOLDED), None)
+    snap_phi = math.degrees(snap.phi_from) if snap is not None else math.inf
+    if (
+        first is not None
+        and loading[first - 1]["phi_deg"] < snap_phi
+        and loading[first - 1]["branch"] != BOTH_FOLDED
+    ):
+        phi_snap = loading[first - 1]["phi_deg"]
+        route = {
+            "reached": True,
+            "snap_phi_deg": None,
+            "continuously_at_phi_deg": loading[first]["phi_deg"],
+            "from_branch": loading[first - 1]["branch"],
+        }
+    elif snap is not None:
+        phi_snap = snap_phi
+        route = {
+            "reached": True,
+            "snap_phi_deg": phi_snap,
+            "from_branch": snap.from_branch,
+            "energy_before_snap": snap.energy_before,
+            "energy_released": snap.released,
+        }
+    else:
         return {
             "reached": False,
             "phi_max_deg": max(r["phi_deg"] for r in loading),
             "branches_on_loading": sorted({r["branch"] for r in loading}),
         }
-    phi_snap = math.degrees(snap.phi_from)
     peak = max(r["energy"] for r in loading if r["phi_deg"] <= phi_snap + 1e-9)
-    route = {
-        "reached": True,
-        "snap_phi_deg": phi_snap,
-        "from_branch": snap.from_branch,
-        "energy_before_snap": snap.energy_before,
-        "energy_released": snap.released,
-        "barrier_from_start": peak - rows[0]["energy"],
-    }
+    route["barrier_from_start"] = peak - rows[0]["energy"]
     earlier = [st for st in stable if st["direction"] == "load" and st["phi_deg"] < phi_snap]
     if earlier:
         last = max(earlier, key=lambda st: st["phi_deg"])
