@@ -207,7 +207,9 @@ def explore_branches(
         seed, depth = queue.pop(0)
         if seed.tangent is None and catalogue.holds(seed.state) is not None:
             continue
-        branch, bifurcations = _trace(hinge, seed, options, q_scale, catalogue, label, len(branches))
+        branch, bifurcations = _trace(
+            hinge, seed, options, q_scale, catalogue, label, len(branches), renewing=max_points is None
+        )
         branches.append(branch)
         catalogue.add(branch)
         if on_branch:
@@ -244,8 +246,10 @@ def _trace(
     catalogue: _Catalogue,
     label: Callable[[dict[str, float]], str],
     index: int,
+    renewing: bool,
 ) -> tuple[Branch, list[CriticalPoint]]:
-    """The branch through `seed`, and the bifurcations located on it."""
+    """The branch through `seed`, and the bifurcations located on it; `renewing`: the step budget renews
+    while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed."""
     model = hinge.model
     res = newton(model, seed.state, NewtonOptions(merit="residual"))
     state = model.commit(res.state) if res.converged else seed.state
@@ -257,7 +261,7 @@ def _trace(
         first = PathPoint(start.lam, state, 0, 0, 0, start.inertia, {}, tangent, 0, q_scale)
         points, end = [], "step budget"
         steps = follow(model, first, options, hinge.probes, on_unstable="ignore")
-        renew = _Budget(hinge, first.lam, options.max_steps < BUDGET_CAP)
+        renew = _Budget(hinge, first.lam, fixed=not renewing)
         origin = _scaled(state, q_scale)
         travelled = 0.0
         previous = origin
