@@ -111,6 +111,7 @@ class Model:
         self._springs: list[tuple[np.ndarray, float, float]] = []  # (edges, k [N/rad], α₀ [rad])
         self._symmetry: list[tuple[np.ndarray, int]] = []  # (edges on the plane, axis of its normal)
         self._force = np.zeros((n, 3))  # dead nodal forces per unit λ
+        self._constant_force = np.zeros((n, 3))  # dead nodal forces that do not scale with λ
         self._pressure = 0.0  # follower pressure per unit λ
         self.bodies: list[_Body] = []
         self._body_vertices: list[np.ndarray] = []
@@ -272,6 +273,18 @@ class Model:
         """Dead force [N], (3,) on each vertex or (k, 3) per vertex."""
         v = self._vertices(vertices, "add_nodal_force")
         np.add.at(self._force, v, np.broadcast_to(np.asarray(force, float), (len(v), 3)))
+        self._changed()
+        return self
+
+    def add_constant_nodal_force(self, vertices: ArrayLike, force: ArrayLike) -> Model:
+        """Dead force [N], (3,) on each vertex or (k, 3) per vertex, that does NOT scale with λ (potential
+        −f·(x − X) at every λ): a weight that stays on while λ ramps another load. It works through
+        attached vertices on their rigid body like any nodal force."""
+        v = self._vertices(vertices, "add_constant_nodal_force")
+        f = np.broadcast_to(np.asarray(force, float), (len(v), 3))
+        if not np.all(np.isfinite(f)):
+            raise ValueError("add_constant_nodal_force: force must be finite [N]")
+        np.add.at(self._constant_force, v, f)
         self._changed()
         return self
 
@@ -494,6 +507,8 @@ class _Reduction:
         self._build_pattern()
         self._force_full = np.zeros(N)
         self._force_full[: 3 * n] = model._force.ravel()
+        self._constant_full = np.zeros(N)
+        self._constant_full[: 3 * n] = model._constant_force.ravel()
 
     def crease_per_face(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """(m,) crease-spring energy of each face's edges [N·mm], from the element unknowns u (m, 21)."""
@@ -636,7 +651,7 @@ class _Reduction:
         value = float(es.sum() + eb.sum())
         if self.springs.count:
             value += float(self.springs.energies(u).sum())
-        value -= state.lam * float(self._force_full @ (z - self.z_rest))
+        value -= float((state.lam * self._force_full + self._constant_full) @ (z - self.z_rest))
         if self.model._pressure:
             vol = np.asarray(pressure_kernels()["value"](u[:, :9]))
             vol0 = np.asarray(pressure_kernels()["value"](self.z_rest[self.E][:, :9]))
@@ -669,7 +684,8 @@ class _Reduction:
         else:
             es, eb, g_e = element.evaluate("grad", u, self.params, *consts, shell.director)
         t_elements = time.perf_counter() - t_elements
-        energy = float(es.sum() + eb.sum()) - lam * float(self._force_full @ (z - self.z_rest))
+        dead = lam * self._force_full + self._constant_full
+        energy = float(es.sum() + eb.sum()) - float(dead @ (z - self.z_rest))
         if self.springs.count:
             spring_energy, g_e, h_e = self.springs.add_to_elements(u, g_e, h_e if need_h else None)
             energy += spring_energy
@@ -688,7 +704,7 @@ class _Reduction:
                 h_e = h_e.copy()
                 h_e[:, :9, :9] -= lam * p_load * hp
             gp_unit = np.bincount(self.E[:, :9].ravel(), (-p_load * gp).ravel(), minlength=self.N)
-        g_z = np.bincount(self.E.ravel(), g_e.ravel(), minlength=self.N) - lam * self._force_full
+        g_z = np.bincount(self.E.ravel(), g_e.ravel(), minlength=self.N) - dead
         scale_z = np.bincount(self.E.ravel(), force_scale.ravel(), minlength=self.N)
         load_z = -self._force_full if gp_unit is None else gp_unit - self._force_full  # ∂g_z/∂λ at fixed z
 
