@@ -1,0 +1,896 @@
+"""The magnetic robot free on the ground: both handles rigid bodies carrying their magnets, the feet on a
+frictional ground as unilateral point supports (Fig. 1).
+
+:mod:`curvefold.studies.magnets` holds the bottom handle and lets only the top one turn. Here neither is
+held. Each handle is a rigid body confined to the plane normal to the hinge axis (a
+:class:`~curvefold.mechanics.PlanarRigidBody`, as the held model's top handle: 3 DOFs, rotation ψ about
+its foot and the foot's two translations), the panel's crease vertices pinned to it, its magnet on it as
+the exact couple of :func:`~curvefold.studies.magnets.add_magnet`. Both magnets ramp with the field
+B = λ·B_max; nothing else scales with λ.
+
+**The feet.** The robot stands as the arch it is designed as: the cylinder's convex side up, the straight
+lateral edges s = ±s0 of panel and handle tabs on the ground (for the reference sample the ground is
+y = R cos(s0/R) and its normal +y, the field's default direction). The feet are where the two handles meet
+the ground at the panel, the ends of each crease (the held model's `crawling_bias` feet): under the
+actuating field each handle's magnet turns it so that its outer edge rises (checked along the ramp:
+the handles' lowest points are reported, see :attr:`RobotPoint.clearance`), so a handle pivots on its
+inner corners, the crease ends. The two ends of a crease (s = ±s0) move alike in the plane model, so each
+foot is the pair, with one normal force N and one friction force T (the pair's sums); the foot point is
+their midpoint, the body's reference point, so (u1, u2) of a handle are its foot's displacement along the
+ground (from the bottom foot to the top one) and normal to it. The paper's figure (its Fig. 1, of which
+we have the caption and text, not the picture) shows a robot with two feet on which the friction is
+biased; the crease ends are the two feet the arch has.
+
+**Contact, an active set.** A foot in contact has its normal displacement held (gap 0, reaction N ≥ 0)
+and, with sticking friction (``friction="stick"``), its displacement along the ground too (any friction
+force T: an infinite friction coefficient, the demand |T|/N is reported); without friction
+(``friction="none"``) only the normal one, and the horizontal rigid translation, which then no force
+resists or excites (the field exerts no net force, the weight none along the ground), is held at the
+first foot in contact: its T is that support's reaction and must come out zero (it is reported). A foot
+whose N would become tensile is released (gap free, N = 0); a released foot whose gap would become
+negative is put back. Each contact set is a model of its own (the held DOFs are eliminated, as every
+support of :mod:`curvefold.mechanics` is: no multipliers, the reduced Hessian's inertia is the stability
+verdict); the reactions are the residual of the model with both feet free at the same configuration:
+N = ∂Π/∂u2, T = ∂Π/∂u1 (the held foot's equilibrium ∂Π/∂u = R). Along the ramp a change of sign of N
+(or of a gap) between two path points is located by regula falsi in λ and the ramp goes on from there
+in the new set.
+
+**Rigid modes and the weight.** The handles' plane motion removes the three rigid motions out of the
+plane (the held model makes the same restriction); the three plane ones (two translations, the rotation
+about the axis) are held by the feet: both in contact, 4 (stick) or 3 (pin and roller) constraints, so
+the Hessian has no zero eigenvalue (:func:`hessian_nullity` checks it). A uniform field exerts no net
+force, and as designed (opposite magnets) no net moment, so without weight both feet's normal forces
+vanish identically by symmetry and contact would be undecided: the robot's weight (sheet, handle tabs,
+magnets) is a constant load (:meth:`~curvefold.mechanics.Model.add_constant_nodal_force`, on at every
+field), which makes the normal forces positive and decides lift-off. The tabs' and magnets' weight is put
+on the crease vertices of their handle (the tabs are not meshed), a shift of the centre of mass by about
+half a tab width along the ground, the same on both sides as designed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from curvefold.designs.design import Design
+from curvefold.mechanics import (
+    ContinuationOptions,
+    Model,
+    NewtonOptions,
+    PathPoint,
+    PlanarRigidBody,
+    State,
+    equilibrium_point,
+    factorize,
+    follow,
+    newton,
+    smallest_eigenpairs,
+)
+from curvefold.mechanics.loads import area_load_forces
+from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
+from curvefold.mechanics.rigid_body import FIXED, FREE
+from curvefold.studies.branch_names import labeller
+from curvefold.studies.hinge import Supports, build_hinge_model, crease_vertices, panel_shell
+from curvefold.studies.magnets import (
+    NMM_PER_AM2_T,
+    Magnet,
+    RampFailed,
+    _positive,
+    add_magnet,
+    parse_direction,
+)
+from curvefold.studies.physical_path import critical_point_between, equilibrium_at, release_along_mode
+
+__all__ = [
+    "FreeRobot",
+    "FreeRobotRamp",
+    "RobotCrawling",
+    "RobotPoint",
+    "build_free_robot",
+    "free_crawling_bias",
+    "free_robot_ramp",
+    "hessian_nullity",
+]
+
+Friction = Literal["stick", "none"]
+STICK, SLIDE, OFF = "stick", "slide", "off"
+G = 9.81  # m/s²
+#: NdFeB: remanence [T] and density [kg/m³], for the magnets' mass from their moment (V = |m| μ₀ / B_r)
+NDFEB_REMANENCE_T, NDFEB_DENSITY = 1.3, 7500.0
+MU0 = 4e-7 * math.pi
+
+
+class _FootBody(PlanarRigidBody):
+    """A handle in the plane normal to the hinge axis, its reference point its foot and its translations
+    along the ground (u1) and normal to it (u2)."""
+
+    def __init__(self, axis: ArrayLike, foot: ArrayLike, along: ArrayLike, up: ArrayLike, name: str) -> None:
+        super().__init__(axis, foot, name)
+        self.e1 = np.asarray(along, float)
+        self.e2 = np.asarray(up, float)
+
+
+@dataclass
+class _ContactModel:
+    model: Model
+    bodies: tuple[_FootBody, _FootBody]
+    contacts: tuple[str, str]
+
+
+@dataclass
+class FreeRobot:
+    """The robot on the ground (:func:`build_free_robot`).
+
+    Attributes:
+        design: the design; friction: "stick" or "none".
+        top, bottom: the magnets (moments in the designed pose [A·m²], positions [mm]).
+        feet: (2, 3) the bottom and top foot at rest [mm]; along: (3,) unit vector along the ground from
+            the bottom foot to the top one; up: (3,) the ground's normal (the robot above it); axis: (3,)
+            the hinge axis.
+        field_direction: (3,) unit; field_max_mt: the field at λ = 1 [mT].
+        weight: the robot's weight [N] (sheet + tabs + magnets), constant; 0: none.
+        weight_forces: (n, 3) the weight as nodal forces on the panel's vertices [N] (the tabs' and
+            magnets' on their crease's vertices).
+    """
+
+    design: Design
+    friction: Friction
+    top: Magnet
+    bottom: Magnet
+    feet: NDArray[np.float64]
+    along: NDArray[np.float64]
+    up: NDArray[np.float64]
+    axis: NDArray[np.float64]
+    field_direction: NDArray[np.float64]
+    field_max_mt: float
+    weight: float
+    _build: Callable[[tuple[str, str], NDArray[np.float64]], _ContactModel] = field(repr=False)
+    weight_forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
+    _models: dict = field(default_factory=dict, repr=False)
+    _hinge: object = field(default=None, repr=False)
+    _tab_points: tuple = field(default=(), repr=False)
+
+    # ---------------------------------------------------------------- the contact sets
+    def contact_model(self, contacts: tuple[str, str]) -> _ContactModel:
+        """The model with the feet's supports `contacts` ("stick", "slide" or "off" per foot)."""
+        if contacts not in self._models:
+            self._models[contacts] = self._build(contacts, self.field_max_mt * 1e-3 * self.field_direction)
+        return self._models[contacts]
+
+    def initial_contacts(self) -> tuple[str, str]:
+        return (STICK, STICK) if self.friction == "stick" else (STICK, SLIDE)
+
+    def contacts_after(self, contacts: tuple[str, str], foot: int, touching: bool) -> tuple[str, str]:
+        """The contact set with `foot` lifted off (touching False) or put down; without friction the
+        horizontal hold goes to the first foot in contact."""
+        on = [c != OFF for c in contacts]
+        on[foot] = touching
+        if self.friction == "stick":
+            return tuple(STICK if o else OFF for o in on)  # type: ignore[return-value]
+        out, held = [], False
+        for o in on:
+            if not o:
+                out.append(OFF)
+            elif not held:
+                out.append(STICK)
+                held = True
+            else:
+                out.append(SLIDE)
+        return tuple(out)  # type: ignore[return-value]
+
+    @property
+    def initial(self) -> _ContactModel:
+        return self.contact_model(self.initial_contacts())
+
+    def transfer(self, state: State, source: _ContactModel, target: _ContactModel) -> State:
+        """The same configuration as a state of `target` (a held DOF is put at 0: a foot put down)."""
+        if source is target:
+            return state
+        red_s, red_t = source.model.reduction, target.model.reduction
+        nf = len(red_s.free_idx)
+        q = np.zeros(red_t.n_q)
+        q[:nf] = state.q[:nf]
+        for b in range(2):
+            p = source.model.body_dofs(state, source.bodies[b])
+            cols = red_t.body_cols[b]
+            q[cols[cols >= 0]] = p[cols >= 0]
+        return State(q, state.lam, state.refs)
+
+    # ---------------------------------------------------------------- read-back
+    def dofs(self, cm: _ContactModel, state: State) -> NDArray[np.float64]:
+        """(2, 3) (u1, u2, ψ) of the bottom and top handle [mm, mm, rad]."""
+        return np.array([cm.model.body_dofs(state, b) for b in cm.bodies])
+
+    def reactions(self, cm: _ContactModel, state: State) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(N (2,), T (2,)) [N]: the ground's normal and along-ground force on each foot (bottom, top), the
+        residual of the both-feet-free model at the same configuration."""
+        free = self.contact_model((OFF, OFF))
+        r = free.model.evaluate(self.transfer(state, cm, free), hessian=False).residual
+        cols = free.model.reduction.body_cols
+        # the held foot's equilibrium, ∂Π/∂u − R = 0: the reaction is the residual there
+        T = np.array([r[cols[b][0]] for b in range(2)])
+        N = np.array([r[cols[b][1]] for b in range(2)])
+        return N, T
+
+    def moments(self, cm: _ContactModel, state: State) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The bottom and top magnets' moments [A·m²] (3,) in the ground's frame at the state."""
+        rb, rt = (cm.model.body_rotation(state, b) for b in cm.bodies)
+        return rb @ np.asarray(self.bottom.moment), rt @ np.asarray(self.top.moment)
+
+    def clearance(self, cm: _ContactModel, state: State) -> dict[str, float]:
+        """The lowest height above the ground [mm] of the panel and of each handle's tab (its meshed
+        points carried by its body): negative where that part would go through the ground, which the
+        model (contact at the feet only) does not prevent."""
+        x = cm.model.positions(state)
+        out = {"panel": float(np.min((x - self.feet[0]) @ self.up))}
+        for b, (name, pts) in enumerate(zip(("bottom_handle", "top_handle"), self._tab_points, strict=True)):
+            body = cm.bodies[b]
+            p = cm.model.body_dofs(state, body)
+            out[name] = float(np.min((body.positions(p, pts, state.refs[b]) - self.feet[0]) @ self.up))
+        return out
+
+    def folds(self, cm: _ContactModel, state: State) -> dict[str, float]:
+        """Fold angle [rad] at each crease (the held hinge's measure, in the bottom handle's frame)."""
+        hinge = self._hinge
+        x = cm.model.positions(state)
+        p = self.dofs(cm, state)
+        rb = cm.model.body_rotation(state, cm.bodies[0])
+        foot_now = self.feet[0] + p[0, 0] * self.along + p[0, 1] * self.up
+        local = (x - foot_now) @ rb + self.feet[0]  # R_bᵀ (x − foot) + foot, row-wise
+        held = hinge.state_from(local, cm.model.edge_angles(state), float(p[1, 2] - p[0, 2]))
+        return hinge.fold_angles(held)
+
+    def branch(self, cm: _ContactModel, state: State) -> str:
+        return labeller(self._hinge)(self.folds(cm, state))
+
+
+def build_free_robot(
+    design: Design,
+    field_direction: str | ArrayLike = "y",
+    field_max_mt: float = 1000.0,
+    moment: float = 0.05,
+    friction: Friction = "stick",
+    density: float = 900.0,
+    weight: bool = True,
+    magnet_direction: str | ArrayLike | None = None,
+    magnets: Literal["opposite", "top"] = "opposite",
+) -> FreeRobot:
+    """The robot of `design` free on the ground, two opposite magnets of |m| = `moment` [A·m²] on its
+    handles (the top one along B̂ × â, as :func:`~curvefold.studies.magnets.build_magnet_hinge`), at the
+    centres of their creases.
+
+    Args:
+        field_direction: the field's direction in the design's frame; field_max_mt: the field at λ = 1.
+        friction: "stick" (feet in contact do not slide) or "none" (frictionless ground).
+        density: the sheet's density [kg/m³] (polypropylene 900); the handle tabs are of the same sheet.
+        weight: False leaves the weight out (then the feet's normal forces are undecided as designed).
+        magnet_direction: the top magnet's direction (default B̂ × â); magnets: "opposite" (the bottom
+            magnet the top one reversed, as designed) or "top" (no bottom magnet: a net moment from the
+            start).
+    """
+    if magnets not in ("opposite", "top"):
+        raise ValueError(f"magnets must be 'opposite' or 'top', got {magnets!r}")
+    if friction not in ("stick", "none"):
+        raise ValueError(f"friction must be 'stick' or 'none', got {friction!r}")
+    direction = parse_direction(field_direction)
+    field_max = _positive(field_max_mt, "field_max_mt", "mT")
+    strength = _positive(moment, "moment", "A·m²")
+    rho = _positive(density, "density", "kg/m³")
+    hinge = build_hinge_model(design, supports=Supports())
+    axis = np.asarray(design.hinge_axis[1], float)
+    axis = axis / np.linalg.norm(axis)
+    bottom_v, top_v = crease_vertices(design)
+    X = design.surface.to_3d(design.panel_mesh.vertices)
+    feet = np.array([X[[v[0], v[-1]]].mean(axis=0) for v in (bottom_v, top_v)])
+    d = feet[1] - feet[0]
+    d -= (d @ axis) * axis
+    if not np.linalg.norm(d) > 1e-9:
+        raise ValueError("the feet coincide in the plane normal to the hinge axis: no ground through them")
+    along = d / np.linalg.norm(d)
+    up = np.cross(axis, along)
+    if (X.mean(axis=0) - feet[0]) @ up < 0:
+        up = -up
+    if magnet_direction is None:
+        drive = np.cross(direction, axis)
+        if not np.linalg.norm(drive) > 1e-9:
+            raise ValueError(
+                f"field_direction {direction.round(6).tolist()} is along the hinge axis: no magnet is normal "
+                "to both; give magnet_direction"
+            )
+    else:
+        drive = parse_direction(magnet_direction, "magnet_direction")
+    top = Magnet(tuple(strength * drive / np.linalg.norm(drive)), tuple(X[top_v].mean(axis=0)))
+    bottom = Magnet(tuple(-np.asarray(top.moment)), tuple(X[bottom_v].mean(axis=0)))
+    magnet_on = (magnets == "opposite", True)
+    shell = panel_shell(design, Supports())
+    areal = rho * 1e-9 * design.thickness * G  # N/mm²
+    sheet = area_load_forces(shell.rest_positions, shell.faces, -areal * up) if weight else None
+    tab_area = [h.polygon.area for h in design.handles]  # bottom, top
+    magnet_weight = NDFEB_DENSITY * strength * MU0 / NDFEB_REMANENCE_T * G if weight else 0.0
+    # each handle's tab and magnet, on its crease vertices (the tabs are not meshed)
+    handle_weight = [
+        -(areal * a + magnet_weight * on) * up for a, on in zip(tab_area, magnet_on, strict=True)
+    ]
+    weights = np.zeros((shell.n_vertices, 3))
+    if weight:
+        weights += sheet
+        for verts, w in zip((bottom_v, top_v), handle_weight, strict=True):
+            weights[verts] += w / len(verts)
+    total = float(-np.sum(weights @ up))
+
+    def build(contacts: tuple[str, str], field_t: NDArray[np.float64]) -> _ContactModel:
+        model = Model(shell)
+        bodies = []
+        for b, (verts, magnet, name) in enumerate(
+            ((bottom_v, bottom, "bottom_handle"), (top_v, top, "top_handle"))
+        ):
+            body = _FootBody(axis, feet[b], along, up, name)
+            body.status[:2] = {STICK: (FIXED, FIXED), SLIDE: (FREE, FIXED), OFF: (FREE, FREE)}[contacts[b]]
+            model.attach(body, verts)
+            if magnet_on[b]:
+                add_magnet(body, magnet, field_t, design.handle_width)
+            if weight:
+                model.add_constant_nodal_force(verts, handle_weight[b] / len(verts))
+            bodies.append(body)
+        if weight:
+            model.add_constant_nodal_force(np.arange(shell.n_vertices), sheet)
+        model.reduction  # noqa: B018  (built now, with the statuses just set)
+        return _ContactModel(model, (bodies[0], bodies[1]), contacts)
+
+    tabs = tuple(
+        design.surface.to_3d(design.handle_meshes[h.name].vertices) for h in design.handles
+    )  # bottom, top
+    if magnets == "top":  # no bottom magnet: a zero moment (Magnet refuses one) the model does not carry
+        bottom = Magnet((0.0, 0.0, 1e-300), bottom.position)
+    return FreeRobot(
+        design,
+        friction,
+        top,
+        bottom,
+        feet,
+        along,
+        up,
+        axis,
+        direction,
+        field_max,
+        total,
+        build,
+        _hinge=hinge,
+        _tab_points=tabs,
+        weight_forces=weights,
+    )
+
+
+def hessian_nullity(robot: FreeRobot, cm: _ContactModel, state: State, k: int = 4) -> dict:
+    """The stability verdict of a contact set at a state: the inertia of the reduced Hessian (zero: its
+    nullity, the zero-energy modes the supports leave) and its `k` smallest eigenvalues [N/mm-ish, mixed
+    units of the unknowns]."""
+    H = cm.model.evaluate(state, hessian=True).hessian
+    inertia = factorize(H).inertia
+    values, _ = smallest_eigenpairs(H, k=k)
+    return {
+        "negative": inertia.negative,
+        "zero": inertia.zero,
+        "positive": inertia.positive,
+        "smallest_eigenvalues": sorted(float(v) for v in values),
+    }
+
+
+# ------------------------------------------------------------------------------------------ the ramp
+@dataclass
+class RobotPoint:
+    """One equilibrium of the free robot's field ramp.
+
+    Attributes:
+        field_mt: the field [mT]; phi: the top handle's rotation relative to the bottom one about the hinge
+            axis [rad] (the held model's φ); psi: (2,) each handle's rotation from its designed pose
+            about the axis [rad] (bottom, top); normal, friction: (2,) the ground's normal and along-ground
+            force on each foot [N]; gap: (2,) each foot's height above the ground [mm] (0 in contact);
+            contacts: per foot "stick", "slide" or "off"; energy: elastic + Zeeman + weight [N·mm];
+            elastic [N·mm]; net_moment: (3,) [A·m²] in the ground's frame; negative_eigenvalues: of
+            the Hessian of the contact set's model; branch: fold state; direction: "load" or "unload";
+            clearance: the lowest height above the ground of the panel and of each handle tab [mm].
+    """
+
+    field_mt: float
+    phi: float
+    psi: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    friction: NDArray[np.float64]
+    gap: NDArray[np.float64]
+    contacts: tuple[str, str]
+    energy: float
+    elastic: float
+    net_moment: NDArray[np.float64]
+    negative_eigenvalues: int
+    branch: str
+    direction: str
+    clearance: dict[str, float]
+    state: State = field(repr=False)
+
+    def row(self) -> dict:
+        """The point as a table row (mT, deg, N, mm, A·m²)."""
+        m = self.net_moment
+        return {
+            "direction": self.direction,
+            "field_mT": self.field_mt,
+            "phi_deg": math.degrees(self.phi),
+            "psi_bottom_deg": math.degrees(self.psi[0]),
+            "psi_top_deg": math.degrees(self.psi[1]),
+            "branch": self.branch,
+            "N_bottom": float(self.normal[0]),
+            "N_top": float(self.normal[1]),
+            "T_bottom": float(self.friction[0]),
+            "T_top": float(self.friction[1]),
+            "gap_bottom": float(self.gap[0]),
+            "gap_top": float(self.gap[1]),
+            "contact_bottom": self.contacts[0],
+            "contact_top": self.contacts[1],
+            "energy": self.energy,
+            "elastic": self.elastic,
+            "net_moment_along": float(m[0]),
+            "net_moment_up": float(m[1]),
+            "net_moment_axis": float(m[2]),
+            "negative_eigenvalues": self.negative_eigenvalues,
+            "clearance_panel": self.clearance["panel"],
+            "clearance_bottom_handle": self.clearance["bottom_handle"],
+            "clearance_top_handle": self.clearance["top_handle"],
+        }
+
+
+@dataclass
+class ContactEvent:
+    """A foot lifted off (its normal force reached 0) or came down (its gap reached 0) at `field_mt`."""
+
+    field_mt: float
+    foot: str
+    kind: str  # "lift-off" or "touch-down"
+    direction: str
+    at_snap: bool
+
+    def record(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class FreeRobotRamp:
+    """The field ramped 0 → B_max (→ 0 with `release`) on the free robot.
+
+    Attributes:
+        points: every equilibrium in order; snaps: (field [mT], φ before, φ after [rad], branch before,
+            after, kind); events: the feet's lift-offs and touch-downs.
+        critical_field_mt, critical_phi: the snap off the designed branch on loading [mT], [rad] (None: not
+            actuated up to B_max); first_instability_mt: the first loss of stability on loading [mT].
+        landed: the equilibrium the robot comes to rest in right after the critical snap, the field still on.
+        released: where it rests with the field off (None without `release`).
+        field_max_mt: the field the ramp went up to; friction: the contact model.
+    """
+
+    points: list[RobotPoint]
+    snaps: list[dict]
+    events: list[ContactEvent]
+    field_max_mt: float
+    friction: str
+    weight: float
+    critical_field_mt: float | None = None
+    critical_phi: float | None = None
+    first_instability_mt: float | None = None
+    landed: RobotPoint | None = None
+    released: RobotPoint | None = None
+
+    @property
+    def actuated(self) -> bool:
+        return self.critical_field_mt is not None
+
+    def friction_demand(self, up_to_mt: float | None = None) -> float:
+        """The largest |T|/N over the loading points with both feet in contact up to `up_to_mt` [mT]
+        (default: the critical field, or all): the friction coefficient sticking needs there."""
+        limit = self.critical_field_mt if up_to_mt is None else up_to_mt
+        ratios = [
+            abs(t) / n
+            for p in self.points
+            if p.direction == "load" and (limit is None or p.field_mt <= limit)
+            for t, n, c in zip(p.friction, p.normal, p.contacts, strict=True)
+            if c != OFF and n > 0
+        ]
+        return max(ratios, default=0.0)
+
+    def summary(self) -> dict:
+        def brief(p: RobotPoint | None) -> dict | None:
+            if p is None:
+                return None
+            return {
+                "field_mT": p.field_mt,
+                "phi_deg": math.degrees(p.phi),
+                "psi_deg": [math.degrees(v) for v in p.psi],
+                "branch": p.branch,
+                "stable": p.negative_eigenvalues == 0,
+                "contacts": list(p.contacts),
+                "normal_N": p.normal.tolist(),
+                "friction_N": p.friction.tolist(),
+                "gap_mm": p.gap.tolist(),
+                "net_moment": p.net_moment.tolist(),
+                "net_moment_strength": float(np.linalg.norm(p.net_moment)),
+                "clearance_mm": p.clearance,
+            }
+
+        at_critical = None
+        if self.critical_field_mt is not None:
+            before = [
+                p for p in self.points if p.direction == "load" and p.field_mt <= self.critical_field_mt
+            ]
+            at_critical = brief(before[-1]) if before else None
+        return {
+            "units": {"field": "mT", "angle": "deg", "force": "N", "length": "mm", "moment": "A·m²"},
+            "model": f"free on the ground, friction {self.friction!r}, weight {self.weight:.4g} N",
+            "field_max_mT": self.field_max_mt,
+            "actuated": self.actuated,
+            "critical_field_mT": self.critical_field_mt,
+            "critical_phi_deg": None if self.critical_phi is None else math.degrees(self.critical_phi),
+            "first_instability_mT": self.first_instability_mt,
+            "weight_N": self.weight,
+            "friction_demand": self.friction_demand(),
+            "at_critical": at_critical,
+            "landed": brief(self.landed),
+            "released": brief(self.released),
+            "snaps": self.snaps,
+            "contact_events": [e.record() for e in self.events],
+            "equilibria": len(self.points),
+        }
+
+
+class _Adapter:
+    """What :mod:`curvefold.studies.physical_path`'s helpers read of a hinge, for one contact set."""
+
+    def __init__(self, robot: FreeRobot, cm: _ContactModel) -> None:
+        self.robot, self.cm, self.model, self.design = robot, cm, cm.model, robot.design
+
+    def phi(self, state: State) -> float:
+        p = self.robot.dofs(self.cm, state)
+        return float(p[1, 2] - p[0, 2])
+
+    def fold_angles(self, state: State) -> dict[str, float]:
+        return self.robot.folds(self.cm, state)
+
+
+def _point(robot: FreeRobot, cm: _ContactModel, state: State, n_neg: int, direction: str) -> RobotPoint:
+    model = cm.model
+    fe = model.face_energies(state)
+    elastic = float(fe.stretching.sum() + fe.bending.sum() + fe.crease.sum())
+    p = robot.dofs(cm, state)
+    N, T = robot.reactions(cm, state)
+    on = np.array([c != OFF for c in cm.contacts])
+    N, T = np.where(on, N, 0.0), np.where(on, T, 0.0)  # a lifted foot carries nothing (its residual is ~0)
+    mb, mt = robot.moments(cm, state)
+    net = mb + mt
+    frame = np.array([robot.along, robot.up, robot.axis])
+    return RobotPoint(
+        float(state.lam) * robot.field_max_mt,
+        float(p[1, 2] - p[0, 2]),
+        p[:, 2].copy(),
+        N,
+        T,
+        p[:, 1].copy(),
+        cm.contacts,
+        float(model.energy(state)),
+        elastic,
+        frame @ net,
+        n_neg,
+        robot.branch(cm, state),
+        direction,
+        robot.clearance(cm, state),
+        state,
+    )
+
+
+def _violation(robot: FreeRobot, cm: _ContactModel, state: State, tol: float) -> tuple[int, float] | None:
+    """The foot (index, measure < 0) whose contact the state violates most: a foot in contact pulled
+    (N < −tol [N]) or a lifted one below the ground (gap < −tol·1e-3 [mm]); None if none."""
+    N, _ = robot.reactions(cm, state)
+    gap = robot.dofs(cm, state)[:, 1]
+    worst = None
+    for b in range(2):
+        value = N[b] if cm.contacts[b] != OFF else gap[b]
+        bound = tol if cm.contacts[b] != OFF else 1e-3 * tol
+        if value < -bound and (worst is None or value < worst[1]):
+            worst = (b, float(value))
+    return worst
+
+
+def _measure(robot: FreeRobot, cm: _ContactModel, state: State, foot: int) -> float:
+    if cm.contacts[foot] != OFF:
+        return float(robot.reactions(cm, state)[0][foot])
+    return float(robot.dofs(cm, state)[foot, 1])
+
+
+def _switch(robot: FreeRobot, cm: _ContactModel, foot: int) -> _ContactModel:
+    return robot.contact_model(robot.contacts_after(cm.contacts, foot, cm.contacts[foot] == OFF))
+
+
+def _force_tol(robot: FreeRobot) -> float:
+    """Normal forces below this [N] count as zero: 1e-6 of the weight (or of 1 mN without weight)."""
+    return 1e-6 * (robot.weight if robot.weight > 0 else 1e-3)
+
+
+def _settle(
+    robot: FreeRobot, cm: _ContactModel, state: State, events: list, direction: str, at_snap: bool
+) -> tuple[_ContactModel, State]:
+    """Change the contact set at fixed field until no foot is pulled and none is below the ground,
+    minimising the energy after each change. Raises RampFailed where no contact set of the two feet
+    holds the robot (it cycles, or no minimum is found)."""
+    seen = {cm.contacts}
+    for _ in range(6):
+        worst = _violation(robot, cm, state, _force_tol(robot))
+        if worst is None:
+            return cm, state
+        foot = worst[0]
+        new = _switch(robot, cm, foot)
+        kind = "touch-down" if cm.contacts[foot] == OFF else "lift-off"
+        events.append(
+            ContactEvent(state.lam * robot.field_max_mt, ("bottom", "top")[foot], kind, direction, at_snap)
+        )
+        if new.contacts in seen:
+            raise RampFailed(
+                f"at B = {state.lam * robot.field_max_mt:.5g} mT no contact set of the two feet holds the "
+                f"robot (it cycles through {sorted(seen)}): another part of it would have to touch the "
+                "ground, which the model does not include"
+            )
+        seen.add(new.contacts)
+        try:
+            state = minimize(new.model, robot.transfer(state, cm, new)).state
+        except MinimizationDidNotConverge as err:
+            raise RampFailed(
+                f"with the {('bottom', 'top')[foot]} foot's contact changed ({kind}) at B = "
+                f"{state.lam * robot.field_max_mt:.5g} mT no equilibrium was found ({err})"
+            ) from None
+        cm = new
+    raise RampFailed("the contact set did not settle in 6 changes")
+
+
+def _locate_event(
+    robot: FreeRobot, cm: _ContactModel, before: PathPoint, after: PathPoint, foot: int
+) -> State:
+    """The equilibrium between two path points where `foot`'s normal force (or gap) reaches zero, by
+    regula falsi (Illinois) in λ on equilibria at fixed λ."""
+    adapter = _Adapter(robot, cm)
+    lo, hi = before, after
+    g_lo = _measure(robot, cm, before.state, foot)
+    g_hi = _measure(robot, cm, after.state, foot)
+    state = after.state
+    lam_lo, lam_hi = before.lam, after.lam
+    side = 0
+    for _ in range(30):
+        lam = lam_hi - g_hi * (lam_hi - lam_lo) / (g_hi - g_lo) if g_hi != g_lo else 0.5 * (lam_lo + lam_hi)
+        state = equilibrium_at(adapter, lo, hi, lam)
+        g = _measure(robot, cm, state, foot)
+        if abs(lam_hi - lam_lo) < 1e-9 * max(1.0, abs(lam)) or abs(g) < _force_tol(robot):
+            return state
+        if g < 0:
+            lam_hi, g_hi = lam, g
+            if side == -1:
+                g_lo *= 0.5
+            side = -1
+        else:
+            lam_lo, g_lo = lam, g
+            if side == 1:
+                g_hi *= 0.5
+            side = 1
+    return state
+
+
+def free_robot_ramp(
+    robot: FreeRobot,
+    steps: int = 40,
+    release: bool = True,
+    field_tol_mt: float | None = None,
+    on_point: Callable[[RobotPoint], None] | None = None,
+    until_actuated: int = 0,
+) -> FreeRobotRamp:
+    """Ramp the field on the free robot from 0 to B_max (then, with `release`, back to 0), following every
+    snap and every change of contact (:func:`~curvefold.studies.magnets.field_ramp`'s continuation, with
+    the active set of the feet). `until_actuated` = n: ramp on by B_max at a time, up to (1 + n)·B_max,
+    until the robot snaps off its designed branch.
+
+    Raises:
+        RampFailed: the continuation stopped, or no contact set of the two feet holds the robot.
+    """
+    if not isinstance(robot, FreeRobot):
+        raise ValueError(f"robot must be a FreeRobot (build_free_robot), got {robot!r}")
+    if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 2:
+        raise ValueError(f"steps must be an integer ≥ 2, got {steps!r}")
+    if (
+        isinstance(until_actuated, bool)
+        or not isinstance(until_actuated, numbers.Integral)
+        or until_actuated < 0
+    ):
+        raise ValueError(f"until_actuated must be an integer ≥ 0, got {until_actuated!r}")
+    bmax = robot.field_max_mt
+    tol = 1e-3 * bmax if field_tol_mt is None else _positive(field_tol_mt, "field_tol_mt", "mT")
+    ramp = FreeRobotRamp([], [], [], bmax, robot.friction, robot.weight)
+
+    def record(p: RobotPoint) -> RobotPoint:
+        ramp.points.append(p)
+        if on_point:
+            on_point(p)
+        return p
+
+    cm = robot.initial
+    state = minimize(cm.model, cm.model.initial_state()).state
+    cm, state = _settle(robot, cm, state, ramp.events, "load", False)
+    current = record(_point(robot, cm, state, 0, "load"))
+    start = current.branch
+    q_scale = equilibrium_point(cm.model, state, (), None, 1.0).q_scale
+    dlam = 1.0 / steps
+    targets = [1.0]
+
+    def snap(
+        state: State, mode: NDArray[np.float64], kind: str, marginal: RobotPoint, lam: float, sign: float
+    ):
+        nonlocal cm
+        direction = "load" if sign > 0 else "unload"
+        landed_state = release_along_mode(_Adapter(robot, cm), state, mode, lam)
+        cm, landed_state = _settle(robot, cm, landed_state, ramp.events, direction, True)
+        landed = _point(robot, cm, landed_state, 0, direction)
+        if abs(landed.phi - marginal.phi) > math.radians(0.5) or landed.contacts != marginal.contacts:
+            ramp.snaps.append(
+                {
+                    "field_mT": marginal.field_mt,
+                    "phi_from_deg": math.degrees(marginal.phi),
+                    "phi_to_deg": math.degrees(landed.phi),
+                    "from_branch": marginal.branch,
+                    "to_branch": landed.branch,
+                    "contacts_after": list(landed.contacts),
+                    "direction": direction,
+                    "kind": kind,
+                }
+            )
+            if direction == "load" and ramp.first_instability_mt is None:
+                ramp.first_instability_mt = marginal.field_mt
+            if direction == "load" and ramp.critical_field_mt is None and landed.branch != start:
+                ramp.critical_field_mt = marginal.field_mt
+                ramp.critical_phi = marginal.phi
+                ramp.landed = landed
+        return record(landed)
+
+    while targets:
+        lam_target = targets.pop(0)
+        sign = 1.0 if lam_target >= current.state.lam else -1.0
+        direction = "load" if sign > 0 else "unload"
+        options = ContinuationOptions(
+            ds=dlam,
+            ds_max=10 * dlam,
+            target_iterations=6,
+            ds_min=1e-3 * tol / bmax,
+            lam_step_max=dlam,
+            max_correction=0.5,
+            max_steps=100_000,
+            lam_max=np.inf,
+            lam_min=-np.inf,
+        )
+        while abs(current.state.lam - lam_target) > 1e-12:
+            adapter = _Adapter(robot, cm)
+            before = equilibrium_point(cm.model, current.state, (), q_scale, sign)
+            if before.inertia.negative > 0:  # a contact change left it unstable: it moves on at once
+                _, vectors = smallest_eigenpairs(cm.model.evaluate(current.state, hessian=True).hessian, k=1)
+                current = snap(
+                    current.state, vectors[:, 0], "contact change", current, current.state.lam, sign
+                )
+                continue
+            steps_iter = follow(cm.model, before, options, (), on_unstable="ignore")
+            while True:
+                try:
+                    after: PathPoint = next(steps_iter)
+                except StopIteration as stop:
+                    raise RampFailed(
+                        f"the free robot's field ramp stopped at B = {current.field_mt:.4g} mT, φ = "
+                        f"{math.degrees(current.phi):.3f}° ({stop.value}); try more steps"
+                    ) from None
+                stable = after.inertia is not None and after.inertia.negative == 0
+                turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
+                if not stable or turned:
+                    critical, mode, kind = critical_point_between(adapter, before, after, q_scale)
+                    if critical is not before.state:
+                        record(_point(robot, cm, critical, 0, direction))
+                    marginal = ramp.points[-1]
+                    lam = critical.lam + sign * tol / bmax
+                    if (lam - lam_target) * sign > 0:
+                        lam = lam_target
+                    current = snap(critical, mode, kind, marginal, lam, sign)
+                    break
+                worst = _violation(robot, cm, after.state, _force_tol(robot))
+                if worst is not None:
+                    at = _locate_event(robot, cm, before, after, worst[0])
+                    record(_point(robot, cm, at, 0, direction))
+                    cm, at = _settle(robot, cm, at, ramp.events, direction, False)
+                    current = record(_point(robot, cm, at, 0, direction))
+                    break
+                if (after.lam - lam_target) * sign >= 0:
+                    current = record(
+                        _point(robot, cm, equilibrium_at(adapter, before, after, lam_target), 0, direction)
+                    )
+                    break
+                current = record(_point(robot, cm, after.state, after.inertia.negative, direction))
+                before = after
+        if direction == "load":
+            if ramp.critical_field_mt is None and lam_target < 1 + until_actuated:
+                targets.append(lam_target + 1.0)
+                continue
+            ramp.field_max_mt = lam_target * bmax
+            if release:
+                targets.append(0.0)
+    if release:
+        ramp.released = current
+    return ramp
+
+
+# ------------------------------------------------------------------------------------------ crawling
+@dataclass
+class RobotCrawling:
+    """The change of the feet's normal forces under a field component along the ground (the foot line),
+    from the free model's reactions, against the rigid-body statics of the same state.
+
+    Attributes:
+        field_mt: the component along the ground used [mT]; dn_per_mt: (2,) ΔN of the (bottom, top) foot
+            per mT, from the model (equilibrium under the added field, reactions minus those without it)
+            [N/mT]; statics_per_mt: (2,) the same from the statics ∓1000·(m_net·n̂)·B/d [N/mT];
+            net_moment: (3,) [A·m²] (along, up, axis); spacing: the feet's distance [mm]; contacts: the
+            contact set after the field is added (a foot lifts off where the shift exceeds its load).
+    """
+
+    field_mt: float
+    dn_per_mt: NDArray[np.float64]
+    statics_per_mt: NDArray[np.float64]
+    net_moment: NDArray[np.float64]
+    spacing: float
+    contacts: tuple[str, str]
+
+    def record(self) -> dict:
+        return {
+            "field_mT": self.field_mt,
+            "dN_per_mT": {"bottom_foot": float(self.dn_per_mt[0]), "top_foot": float(self.dn_per_mt[1])},
+            "statics_dN_per_mT": {
+                "bottom_foot": float(self.statics_per_mt[0]),
+                "top_foot": float(self.statics_per_mt[1]),
+            },
+            "net_moment_along_up_axis": self.net_moment.tolist(),
+            "spacing_mm": self.spacing,
+            "contacts": list(self.contacts),
+        }
+
+
+def free_crawling_bias(robot: FreeRobot, point: RobotPoint, field_mt: float = 1.0) -> RobotCrawling:
+    """Add a field `field_mt` [mT] along the ground (from the bottom foot to the top one) to the field of
+    `point` (a point of :func:`free_robot_ramp` on `robot`), solve the robot's equilibrium under it in
+    the same contact set and return the change of each foot's normal force per mT, with the statics'
+    prediction for the same state: the field exerts no net force, its torque τ = m_net × B is carried by
+    the feet, ΔN_top = −τ·(ê × n̂)/d = −ΔN_bottom (the held model's
+    :func:`~curvefold.studies.magnets.crawling_bias`, here with the free robot's net moment and feet)."""
+    b = _positive(field_mt, "field_mt", "mT")
+    cm = robot.contact_model(point.contacts)
+    base = point.field_mt * robot.field_direction + b * robot.along  # [mT]
+    total = float(np.linalg.norm(base))
+    # the same robot in the new field: its models built anew, with the new couples
+    sibling = dataclasses.replace(robot, field_direction=base / total, field_max_mt=total, _models={})
+    scm = sibling.contact_model(point.contacts)
+    start = State(point.state.q.copy(), 1.0, point.state.refs)
+    res = newton(scm.model, start, NewtonOptions(merit="residual"))
+    if not res.converged:
+        raise RampFailed(f"no equilibrium under the added field of {b:g} mT along the ground ({res.reason})")
+    N0, _ = robot.reactions(cm, point.state)
+    N1, _ = sibling.reactions(scm, res.state)
+    p = sibling.dofs(scm, res.state)
+    feet = np.array([robot.feet[k] + p[k, 0] * robot.along + p[k, 1] * robot.up for k in range(2)])
+    spacing = float(np.linalg.norm(feet[1] - feet[0]))
+    mb, mt = robot.moments(cm, point.state)
+    m = mb + mt
+    torque = NMM_PER_AM2_T * np.cross(m, 1e-3 * robot.along)  # N·mm per mT
+    dn_top = -float(torque @ np.cross(robot.along, robot.up)) / spacing
+    frame = np.array([robot.along, robot.up, robot.axis])
+    return RobotCrawling(b, (N1 - N0) / b, np.array([-dn_top, dn_top]), frame @ m, spacing, scm.contacts)
