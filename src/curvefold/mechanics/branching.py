@@ -34,10 +34,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .continuation import ContinuationOptions, Path, PathPoint, Probe, continuation
+from .continuation import ContinuationOptions, Path, PathPoint, Probe, bordered_solve, continuation
 from .linalg import Inertia, SingularMatrixError, factorize, smallest_eigenpairs
 from .model import Evaluation, Model, State
 
@@ -152,8 +151,9 @@ def constrained_solve(
 ) -> tuple[State, Evaluation] | None:
     """Equilibrium with one linear constraint: ``r(q, λ) = 0`` and ``c_qᵀ q + c_λ λ = target``.
 
-    Newton on the bordered system ``[[H, ∂r/∂λ], [c_qᵀ, c_λ]] (Δq, Δλ) = −(r, c)`` (unsymmetric, SuperLU with
-    pivoting: it stays regular where H is singular as long as the constraint is transversal to the path).
+    Newton on the bordered system ``[[H, ∂r/∂λ], [c_qᵀ, c_λ]] (Δq, Δλ) = −(r, c)``
+    (:func:`~.continuation.bordered_solve`: block elimination on H's factorisation, LU with pivoting of the
+    bordered matrix where H is singular along the constraint).
     Step halving on ``‖(r, c)‖`` guards the first iterations. Returns (state, evaluation with Hessian and
     ∂r/∂λ) or None if it does not converge in ``max_iter`` iterations.
     """
@@ -168,17 +168,11 @@ def constrained_solve(
         small = last <= 1e-8 * (1.0 + float(np.linalg.norm(st.q))) + 1e-12 * abs(st.lam)
         if np.linalg.norm(r) <= tol and abs(c) <= 1e-10 * scale * (1.0 + np.linalg.norm(st.q)) and small:
             return st, ev
-        K = sp.bmat(
-            [
-                [ev.hessian, sp.csr_matrix(ev.dr_dlam[:, None])],
-                [sp.csr_matrix(c_q[None, :]), sp.csr_matrix([[c_lam]])],
-            ],
-            format="csc",
-        )
         try:
-            sol = spla.splu(K).solve(-np.concatenate([r, [c]]))
+            dq, dlam, _ = bordered_solve(ev.hessian, ev.dr_dlam, c_q, c_lam, r, c)
         except RuntimeError:
             return None
+        sol = np.concatenate([dq, [dlam]])
         if not np.all(np.isfinite(sol)):
             return None
         merit0 = float(np.linalg.norm(r)) + abs(c) * tol / scale

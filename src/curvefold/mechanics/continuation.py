@@ -786,6 +786,35 @@ def _eliminate(a, b, c_q, c_lam, c) -> tuple[np.ndarray, float] | None:
     return None
 
 
+def bordered_matrix(
+    hessian: sp.spmatrix, dr_dlam: np.ndarray, c_q: np.ndarray, c_lam: float
+) -> sp.csc_matrix:
+    """The bordered matrix [[H, ∂r/∂λ], [c_qᵀ, c_λ]], shape (n + 1, n + 1)."""
+    return sp.bmat([[hessian, dr_dlam[:, None]], [c_q[None, :], np.array([[c_lam]])]], format="csc")
+
+
+def bordered_solve(
+    hessian: sp.spmatrix, dr_dlam: np.ndarray, c_q: np.ndarray, c_lam: float, r: np.ndarray, c: float
+) -> tuple[np.ndarray, float, Factorization | None]:
+    """The Newton step (Δq (n,), Δλ) of ``r(q, λ) = 0`` with one linear constraint of residual ``c``:
+    ``[H r_λ; c_qᵀ c_λ] [Δq; Δλ] = −[r; c]``. By block elimination on the symmetric factorisation of H
+    (one factorisation, two solves: the fast, inertia-giving backend); where H is singular or the
+    elimination is ill-conditioned (H nearly singular along the constraint: at a limit point), on the
+    bordered matrix itself, by LU with pivoting, which stays regular there as long as the constraint is
+    transversal to the path. Returns (Δq, Δλ, H's factorisation or None where H is singular); raises
+    RuntimeError where the bordered matrix is singular too."""
+    fac = None
+    try:
+        fac = factorize(hessian)
+        step = _eliminate(-fac.solve(r), fac.solve(dr_dlam), c_q, c_lam, c)
+        if step is not None:
+            return step[0], step[1], fac
+    except SingularMatrixError:
+        fac = None
+    sol = spla.splu(bordered_matrix(hessian, dr_dlam, c_q, c_lam)).solve(-np.concatenate([r, [c]]))
+    return sol[:-1], float(sol[-1]), fac
+
+
 class _Tracer:
     """State: the model, the options, the scale s_q, the last point and tangent."""
 
@@ -815,32 +844,13 @@ class _Tracer:
     def bordered_tangent(self, ev, prev: np.ndarray) -> np.ndarray:
         """Tangent from the bordered system (regular at limit points): [H r_λ; t_prevᵀ] t = [0; 1]."""
         n = len(ev.residual)
-        K = self._bordered(ev, prev[:n] / self.s_q, prev[n])
+        K = bordered_matrix(ev.hessian, ev.dr_dlam, prev[:n] / self.s_q, prev[n])
         rhs = np.zeros(n + 1)
         rhs[-1] = 1.0
         sol = spla.splu(K).solve(rhs)
         t = np.concatenate([sol[:n] * self.s_q, sol[n:]])
         t /= np.linalg.norm(t)
         return t if t @ prev > 0 else -t
-
-    def _bordered(self, ev, c_q, c_lam) -> sp.csc_matrix:
-        return sp.bmat([[ev.hessian, ev.dr_dlam[:, None]], [c_q[None, :], np.array([[c_lam]])]], format="csc")
-
-    def _bordered_solve(self, ev, c_q, c_lam, r, c) -> tuple[np.ndarray, float, Factorization | None]:
-        """[H r_λ; c_qᵀ c_λ] [Δq; Δλ] = −[r; c]: by block elimination on the symmetric factorisation of H
-        (one factorisation, two solves); where H is singular or the elimination is ill-conditioned (at a
-        limit point), on the bordered matrix itself (LU with pivoting). Returns (Δq, Δλ, H's factorisation,
-        None where H is singular)."""
-        fac = None
-        try:
-            fac = factorize(ev.hessian)
-            step = _eliminate(-fac.solve(r), fac.solve(ev.dr_dlam), c_q, c_lam, c)
-            if step is not None:
-                return step[0], step[1], fac
-        except SingularMatrixError:
-            fac = None
-        sol = spla.splu(self._bordered(ev, c_q, c_lam)).solve(-np.concatenate([r, [c]]))
-        return sol[:-1], float(sol[-1]), fac
 
     def correct(self, state: State, constraint, c_q, c_lam, linearization=None, guess=None):
         """Bordered Newton from ``guess`` (default ``state``) on the constraint through ``state``; returns
@@ -872,7 +882,7 @@ class _Tracer:
             if linearization is not None:
                 c_q, c_lam = linearization(st)
             try:
-                dq, dlam, fac = self._bordered_solve(ev, c_q, c_lam, r, c)
+                dq, dlam, fac = bordered_solve(ev.hessian, ev.dr_dlam, c_q, c_lam, r, c)
             except RuntimeError:
                 return None
             if converged and np.linalg.norm(dq) <= opts.step_tol * (1 + np.linalg.norm(st.q)):

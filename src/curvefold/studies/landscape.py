@@ -27,6 +27,7 @@ its distance to the branch's polyline is below `join_tolerance` times the local 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -37,7 +38,6 @@ from numpy.typing import NDArray
 from curvefold.mechanics import (
     ContinuationOptions,
     NewtonOptions,
-    Path,
     PathPoint,
     State,
     equilibrium_point,
@@ -45,7 +45,7 @@ from curvefold.mechanics import (
     newton,
     smallest_eigenpairs,
 )
-from curvefold.mechanics.branching import CriticalPoint, detect_critical_points, switch_branch
+from curvefold.mechanics.branching import CriticalPoint, critical_point, switch_branch
 from curvefold.mechanics.deflation import DeflationDidNotConverge, DeflationOptions, deflated_solve
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import HingeModel
@@ -208,7 +208,15 @@ def explore_branches(
         if seed.tangent is None and catalogue.holds(seed.state) is not None:
             continue
         branch, bifurcations = _trace(
-            hinge, seed, options, q_scale, catalogue, label, len(branches), renewing=max_points is None
+            hinge,
+            seed,
+            options,
+            q_scale,
+            catalogue,
+            label,
+            len(branches),
+            renewing=max_points is None,
+            locate_all=depth < switch_depth,
         )
         branches.append(branch)
         catalogue.add(branch)
@@ -247,9 +255,13 @@ def _trace(
     label: Callable[[dict[str, float]], str],
     index: int,
     renewing: bool,
+    locate_all: bool,
 ) -> tuple[Branch, list[CriticalPoint]]:
     """The branch through `seed`, and the bifurcations located on it; `renewing`: the step budget renews
-    while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed."""
+    while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed. `locate_all`: every
+    change of inertia is located (a branch whose bifurcations are switched at); else only those where
+    the branch is stable on one side (where a stable part ends), and the others between two unstable
+    points are reported with the angles of the step that crossed them."""
     model = hinge.model
     res = newton(model, seed.state, NewtonOptions(merit="residual"))
     state = model.commit(res.state) if res.converged else seed.state
@@ -300,19 +312,40 @@ def _trace(
     points = [_point(hinge, p, label) for p in ordered]
     branch = Branch("", seed.origin, points, (end_backward, end_forward))
     branch.name = f"B{index}: " + "→".join(branch.labels)
-    path = Path(ordered, q_scale=q_scale)
-    critical = detect_critical_points(model, path, LOCATE)
-    branch.critical_points = [
-        {
-            "kind": c.kind,
-            "phi_deg": math.degrees(hinge.phi(c.state)),
-            "energy": model.energy(c.state),
-            "negative_eigenvalues": [c.inertia_before.negative, c.inertia_after.negative],
-            "located": c.converged,
-        }
-        for c in critical
-    ]
+    critical, records = [], []
+    for i, (a, b) in enumerate(itertools.pairwise(ordered)):
+        if a.inertia is None or b.inertia is None or a.inertia.negative == b.inertia.negative:
+            continue
+        if locate_all or min(a.inertia.negative, b.inertia.negative) == 0:
+            c = critical_point(model, a, b, q_scale, i, LOCATE)
+            critical.append(c)
+            records.append(
+                {
+                    "kind": c.kind,
+                    "phi_deg": math.degrees(hinge.phi(c.state)),
+                    "energy": model.energy(c.state),
+                    "negative_eigenvalues": [c.inertia_before.negative, c.inertia_after.negative],
+                    "located": c.converged,
+                }
+            )
+        else:
+            records.append(_bracketed(hinge, points[i], points[i + 1], a, b))
+    branch.critical_points = records
     return branch, [c for c in critical if c.kind == "bifurcation"]
+
+
+def _bracketed(hinge: HingeModel, pa: BranchPoint, pb: BranchPoint, a: PathPoint, b: PathPoint) -> dict:
+    """A change of inertia between two unstable points of a branch, not located: its kind (a limit
+    point where the path turned back in φ), the two points' angles and the mean of their energies."""
+    turned = a.tangent is not None and b.tangent is not None and a.tangent[-1] * b.tangent[-1] < 0.0
+    return {
+        "kind": "limit" if turned else "bifurcation",
+        "phi_deg": math.degrees(0.5 * (pa.phi + pb.phi)),
+        "phi_bracket_deg": sorted([math.degrees(pa.phi), math.degrees(pb.phi)]),
+        "energy": 0.5 * (pa.energy + pb.energy),
+        "negative_eigenvalues": [a.inertia.negative, b.inertia.negative],
+        "located": False,
+    }
 
 
 # the catalogue's step budget per side of a branch: renewed while the branch keeps moving in φ, by at

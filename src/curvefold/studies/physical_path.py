@@ -181,8 +181,9 @@ def is_snap(jump: Jump) -> bool:
 
 
 # critical points are located to 1 % of the step that crossed them (≈ 0.02° of φ), a tenth of the
-# other errors of a snap angle (mesh, step)
-LOCATE = LocateOptions(eig_tol=1e-3, s_tol=1e-2, rtol=1e-9)
+# other errors of a snap angle (mesh, step); the crossing eigenvalue is the one nearest zero, so two
+# eigenpairs (plus the crossing's multiplicity) are enough to pick it, and each costs Lanczos solves
+LOCATE = LocateOptions(eig_tol=1e-3, s_tol=1e-2, rtol=1e-9, n_eigenpairs=2)
 
 
 def critical_point_between(

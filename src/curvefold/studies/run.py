@@ -443,31 +443,39 @@ def _solved(hinge: HingeModel, brackets: list[tuple[tuple, tuple]], found: list[
     return out
 
 
-def _zero_moment_solved(hinge: HingeModel, a: tuple, b: tuple, iterations: int = 8) -> dict | None:
+def _zero_moment_solved(hinge: HingeModel, a: tuple, b: tuple, iterations: int = 12) -> dict | None:
     """The stable state where M = 0 between two neighbouring points (φ [rad], M, state) of a path or a
-    catalogue curve, by regula falsi on M(φ), each iterate solved at its φ by Newton from the nearer
-    point: to the solver's tolerance instead of a linear interpolation over a step (up to 4° on the
-    quick path and 5° in the catalogue: the mirror states A and A′ came out 0.13° and 0.5 % apart).
-    None if a solve fails, or the state found is not stable."""
+    catalogue curve, by regula falsi on M(φ) with the Illinois modification (the end kept twice has its
+    M halved, so neither end sticks), each iterate solved at its φ by Newton from the nearest state
+    solved so far: to the solver's tolerance instead of a linear interpolation over a step (up to 4° on
+    the quick path and 5° in the catalogue: the mirror states A and A′ came out 0.13° and 0.5 % apart).
+    None if a solve fails or the state found is not stable; where the moment does not fall below 1e-8 of
+    the bracket's in `iterations` (its round-off floor), the iterate of least |M|."""
     (pa, ma, state_a), (pb, mb, state_b) = a, b
     tol = 1e-8 * max(abs(ma), abs(mb), 1e-300)
-    state = None
+    solved = [(pa, state_a), (pb, state_b)]
+    best, kept = (math.inf, None), 0
     for _ in range(iterations):
         phi = pa - ma * (pb - pa) / (mb - ma)
-        near = state_a if abs(phi - a[0]) <= abs(phi - b[0]) else state_b
+        near = min(solved, key=lambda p: abs(p[0] - phi))[1]
         result = newton(
             hinge.model, State(near.q, hinge.lam(phi), near.refs), NewtonOptions(merit="residual")
         )
         if not result.converged:
             return None
         state = hinge.model.commit(result.state)
+        solved.append((phi, state))
         m = hinge.moment(state)
+        best = min(best, (abs(m), state), key=lambda x: x[0])
         if abs(m) <= tol:
             break
         if (m < 0) == (ma < 0):
             pa, ma = phi, m
+            mb, kept = (0.5 * mb, kept) if kept == 1 else (mb, 1)
         else:
             pb, mb = phi, m
+            ma, kept = (0.5 * ma, kept) if kept == -1 else (ma, -1)
+    state = best[1]
     ev = hinge.model.evaluate(state, hessian=True)
     if factorize(ev.hessian).inertia.negative != 0:
         return None
