@@ -34,7 +34,7 @@ from curvefold.designs.design import Design
 from curvefold.mechanics import NewtonOptions, State, factorize, newton
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
-from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
+from curvefold.studies.hinge import HingeModel, Start, Supports, build_hinge_model
 from curvefold.studies.physical_path import Equilibrium, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 
@@ -49,6 +49,7 @@ __all__ = [
     "intermediate_states",
     "measure_state",
     "released_state",
+    "started_state",
     "thickness_study",
     "with_thickness",
 ]
@@ -140,9 +141,11 @@ def released_state(
     max_travel_deg: float = 15.0,
     max_iter: int = 40,
 ) -> State:
-    """The equilibrium with M = 0 nearest `state` along its branch: Newton at fixed φ, then φ moved by
-    −M/(dM/dφ) (at most `max_step_deg` [deg] per step, and downhill, −sign(M), where dM/dφ ≤ 0), until
-    the step is below `phi_tol_deg` [deg]. A fixed-φ solve that fails is retried at half the step.
+    """The equilibrium with M = 0 nearest `state` along its branch: solved at fixed φ (Newton, or the
+    energy minimiser where Newton fails or reaches a point unstable at fixed φ), then φ moved by
+    −M/(dM/dφ) (at most `max_step_deg` [deg] per step, and downhill, −sign(M), where dM/dφ ≤ 0), from
+    the tangent prediction q + (dq/dλ)Δλ, until the step is below `phi_tol_deg` [deg]. A fixed-φ solve
+    that fails is retried at half the step.
 
     Stability is not checked here (:func:`measure_state` does).
 
@@ -162,9 +165,11 @@ def released_state(
     options = NewtonOptions(merit="residual")
     tol, cap = math.radians(phi_tol_deg), math.radians(max_step_deg)
     phi0 = phi = hinge.phi(state)
-    current, step = state, 0.0
+    current, step, tangent = state, 0.0, None
     for _ in range(max_iter):
-        solved = _solve_at(model, State(current.q, hinge.lam(phi), current.refs), options)
+        lam = hinge.lam(phi)
+        guess = current.q if tangent is None else current.q + (lam - current.lam) * tangent
+        solved = _solve_at(model, State(guess, lam, current.refs), options)
         if solved is None:
             if step == 0.0:
                 raise ReleasedStateNotFound(
@@ -180,6 +185,7 @@ def released_state(
             continue
         current = solved
         m, k = hinge.moment(current), hinge.stiffness(current)
+        tangent = _tangent(model, current)
         step = -m / k if k > 0 else -math.copysign(cap, m)
         step = max(-cap, min(cap, step))
         if abs(step) <= tol and k > 0:
@@ -199,17 +205,24 @@ def released_state(
 
 
 def _solve_at(model, guess: State, options: NewtonOptions) -> State | None:
-    """The equilibrium at the guess's λ: Newton from it, or, where Newton stalls (on thin sheets the
-    residual-merit line search stalls at a floor of ‖r‖ from the previous thickness's state), the energy
-    minimiser from the same guess (as :func:`curvefold.studies.physical_path.equilibrium_at` does).
+    """The stable equilibrium at the guess's λ: Newton from it where that converges to a point stable at
+    fixed φ, else the energy minimiser from the same guess (as
+    :func:`curvefold.studies.physical_path.equilibrium_at` falls back; on thin sheets Newton's line search
+    stalls at a floor of ‖r‖, and from a rotated handle on a fine mesh it can reach a wrinkled saddle).
     None when both fail."""
     result = newton(model, guess, options)
-    if result.converged:
+    if result.converged and result.factorization is not None and result.factorization.inertia.negative == 0:
         return model.commit(result.state)
     try:
         return minimize(model, guess).state
     except MinimizationDidNotConverge:
         return None
+
+
+def _tangent(model, state: State) -> np.ndarray:
+    """dq/dλ along the fixed-λ equilibria through `state` (−H⁻¹ ∂r/∂λ): the predictor of the next φ."""
+    ev = model.evaluate(state, hessian=True, dr_dlam=True)
+    return -factorize(ev.hessian).solve(ev.dr_dlam)
 
 
 def measure_state(
@@ -235,8 +248,8 @@ def measure_state(
         energy=float(ev.energy),
         stretching=float(fe.stretching.sum()),
         bending=float(fe.bending.sum()),
-        moment=hinge.moment(state),
-        stiffness=hinge.stiffness(state),
+        moment=float(hinge.moment(state)),
+        stiffness=float(hinge.stiffness(state)),
         negative_eigenvalues=int(negative),
         folds_deg={k: math.degrees(v) for k, v in folds.items()},
         fold_fractions={k: folds[k] / stretch_free[k] for k in folds},
@@ -244,6 +257,22 @@ def measure_state(
         band_width_mm=width,
         state=state,
     )
+
+
+def started_state(
+    hinge: HingeModel, start: Start, name: str, fold_fraction: float = FOLDED_FRACTION
+) -> ThicknessState:
+    """The state that a geometric model relaxes to, released and measured on `hinge`: the model `start`
+    (:func:`curvefold.studies.hinge.build_hinge_model`: "folded", "pseudocrease-upper" or
+    "pseudocrease-lower") minimised at its own angle, carried to `hinge` and solved where M = 0.
+
+    Raises:
+        MinimizationDidNotConverge: the model relaxes to no stable state at its angle.
+        ReleasedStateNotFound: no M = 0 was reached from there.
+    """
+    other = build_hinge_model(hinge.design, math.degrees(hinge.phi_max), hinge.supports, start)
+    relaxed = minimize(other.model, other.model.initial_state()).state
+    return measure_state(hinge, released_state(hinge, hinge.transfer(other, relaxed)), name, fold_fraction)
 
 
 class _FoundStateAError(Exception):
@@ -286,10 +315,7 @@ def intermediate_states(
         near = a if abs(ma) <= abs(mb) else b
         found["A"] = measure_state(hinge, released_state(hinge, near.state), "A", fold_fraction)
     for name, start in (("B", "pseudocrease-upper"), ("folded", "folded")):
-        other = build_hinge_model(hinge.design, math.degrees(hinge.phi_max), hinge.supports, start)
-        relaxed = minimize(other.model, other.model.initial_state()).state
-        released = released_state(hinge, hinge.transfer(other, relaxed))
-        found[name] = measure_state(hinge, released, name, fold_fraction)
+        found[name] = started_state(hinge, start, name, fold_fraction)
     return {k: v for k, v in found.items() if v.stable}
 
 
