@@ -89,6 +89,7 @@ from curvefold.studies.magnets import (
 from curvefold.studies.physical_path import critical_point_between, equilibrium_at, release_along_mode
 
 __all__ = [
+    "OFF",
     "FreeRobot",
     "FreeRobotRamp",
     "RobotCrawling",
@@ -130,7 +131,7 @@ class FreeRobot:
 
     Attributes:
         design: the design; friction: "stick" or "none".
-        top, bottom: the magnets (moments in the designed pose [A·m²], positions [mm]).
+        top, bottom: the magnets (moments in the designed pose [A·m²], positions [mm]); bottom None: none.
         feet: (2, 3) the bottom and top foot at rest [mm]; along: (3,) unit vector along the ground from
             the bottom foot to the top one; up: (3,) the ground's normal (the robot above it); axis: (3,)
             the hinge axis.
@@ -143,7 +144,7 @@ class FreeRobot:
     design: Design
     friction: Friction
     top: Magnet
-    bottom: Magnet
+    bottom: Magnet | None
     feet: NDArray[np.float64]
     along: NDArray[np.float64]
     up: NDArray[np.float64]
@@ -222,7 +223,8 @@ class FreeRobot:
     def moments(self, cm: _ContactModel, state: State) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The bottom and top magnets' moments [A·m²] (3,) in the ground's frame at the state."""
         rb, rt = (cm.model.body_rotation(state, b) for b in cm.bodies)
-        return rb @ np.asarray(self.bottom.moment), rt @ np.asarray(self.top.moment)
+        bottom = np.zeros(3) if self.bottom is None else rb @ np.asarray(self.bottom.moment)
+        return bottom, rt @ np.asarray(self.top.moment)
 
     def clearance(self, cm: _ContactModel, state: State) -> dict[str, float]:
         """The lowest height above the ground [mm] of the panel and of each handle's tab (its meshed
@@ -347,8 +349,8 @@ def build_free_robot(
     tabs = tuple(
         design.surface.to_3d(design.handle_meshes[h.name].vertices) for h in design.handles
     )  # bottom, top
-    if magnets == "top":  # no bottom magnet: a zero moment (Magnet refuses one) the model does not carry
-        bottom = Magnet((0.0, 0.0, 1e-300), bottom.position)
+    if magnets == "top":
+        bottom = None
     return FreeRobot(
         design,
         friction,
@@ -471,6 +473,8 @@ class FreeRobotRamp:
         landed: the equilibrium the robot comes to rest in right after the critical snap, the field still on.
         released: where it rests with the field off (None without `release`).
         field_max_mt: the field the ramp went up to; friction: the contact model.
+        stopped: why the ramp stopped short (the robot tipped over with nothing modelled to stop it);
+            None: it went through.
     """
 
     points: list[RobotPoint]
@@ -484,6 +488,7 @@ class FreeRobotRamp:
     first_instability_mt: float | None = None
     landed: RobotPoint | None = None
     released: RobotPoint | None = None
+    stopped: str | None = None
 
     @property
     def actuated(self) -> bool:
@@ -543,7 +548,12 @@ class FreeRobotRamp:
             "snaps": self.snaps,
             "contact_events": [e.record() for e in self.events],
             "equilibria": len(self.points),
+            "stopped": self.stopped,
         }
+
+
+class _StoppedError(Exception):
+    """The ramp cannot go on within the model (the robot finds no equilibrium on the feet it has)."""
 
 
 class _Adapter:
@@ -735,10 +745,19 @@ def free_robot_ramp(
     ):
         nonlocal cm
         direction = "load" if sign > 0 else "unload"
-        landed_state = release_along_mode(_Adapter(robot, cm), state, mode, lam)
+        try:
+            landed_state = release_along_mode(_Adapter(robot, cm), state, mode, lam)
+        except MinimizationDidNotConverge:
+            on = [("bottom", "top")[k] for k in range(2) if cm.contacts[k] != OFF]
+            raise _StoppedError(
+                f"at B = {marginal.field_mt:.5g} mT the robot ({kind}) finds no equilibrium on "
+                f"{' and '.join(on) or 'no'} foot: it tips over or falls until another part of it touches "
+                "the ground, which the model (contact at the feet only) does not include"
+            ) from None
         cm, landed_state = _settle(robot, cm, landed_state, ramp.events, direction, True)
         landed = _point(robot, cm, landed_state, 0, direction)
-        if abs(landed.phi - marginal.phi) > math.radians(0.5) or landed.contacts != marginal.contacts:
+        moved = np.abs(landed.psi - marginal.psi).max() > math.radians(0.5)
+        if moved or landed.contacts != marginal.contacts:
             ramp.snaps.append(
                 {
                     "field_mT": marginal.field_mt,
@@ -759,72 +778,104 @@ def free_robot_ramp(
                 ramp.landed = landed
         return record(landed)
 
-    while targets:
-        lam_target = targets.pop(0)
-        sign = 1.0 if lam_target >= current.state.lam else -1.0
-        direction = "load" if sign > 0 else "unload"
-        options = ContinuationOptions(
-            ds=dlam,
-            ds_max=10 * dlam,
-            target_iterations=6,
-            ds_min=1e-3 * tol / bmax,
-            lam_step_max=dlam,
-            max_correction=0.5,
-            max_steps=100_000,
-            lam_max=np.inf,
-            lam_min=-np.inf,
-        )
-        while abs(current.state.lam - lam_target) > 1e-12:
-            adapter = _Adapter(robot, cm)
-            before = equilibrium_point(cm.model, current.state, (), q_scale, sign)
-            if before.inertia.negative > 0:  # a contact change left it unstable: it moves on at once
-                _, vectors = smallest_eigenpairs(cm.model.evaluate(current.state, hessian=True).hessian, k=1)
-                current = snap(
-                    current.state, vectors[:, 0], "contact change", current, current.state.lam, sign
-                )
-                continue
-            steps_iter = follow(cm.model, before, options, (), on_unstable="ignore")
-            while True:
-                try:
-                    after: PathPoint = next(steps_iter)
-                except StopIteration as stop:
-                    raise RampFailed(
-                        f"the free robot's field ramp stopped at B = {current.field_mt:.4g} mT, φ = "
-                        f"{math.degrees(current.phi):.3f}° ({stop.value}); try more steps"
-                    ) from None
-                stable = after.inertia is not None and after.inertia.negative == 0
-                turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
-                if not stable or turned:
-                    critical, mode, kind = critical_point_between(adapter, before, after, q_scale)
-                    if critical is not before.state:
-                        record(_point(robot, cm, critical, 0, direction))
-                    marginal = ramp.points[-1]
-                    lam = critical.lam + sign * tol / bmax
-                    if (lam - lam_target) * sign > 0:
-                        lam = lam_target
-                    current = snap(critical, mode, kind, marginal, lam, sign)
-                    break
-                worst = _violation(robot, cm, after.state, _force_tol(robot))
-                if worst is not None:
-                    at = _locate_event(robot, cm, before, after, worst[0])
-                    record(_point(robot, cm, at, 0, direction))
-                    cm, at = _settle(robot, cm, at, ramp.events, direction, False)
-                    current = record(_point(robot, cm, at, 0, direction))
-                    break
-                if (after.lam - lam_target) * sign >= 0:
-                    current = record(
-                        _point(robot, cm, equilibrium_at(adapter, before, after, lam_target), 0, direction)
+    try:
+        while targets:
+            lam_target = targets.pop(0)
+            sign = 1.0 if lam_target >= current.state.lam else -1.0
+            direction = "load" if sign > 0 else "unload"
+            options = ContinuationOptions(
+                ds=dlam,
+                ds_max=10 * dlam,
+                target_iterations=6,
+                ds_min=1e-3 * tol / bmax,
+                lam_step_max=dlam,
+                max_correction=0.5,
+                max_steps=100_000,
+                lam_max=np.inf,
+                lam_min=-np.inf,
+            )
+            while abs(current.state.lam - lam_target) > 1e-12:
+                adapter = _Adapter(robot, cm)
+                before = equilibrium_point(cm.model, current.state, (), q_scale, sign)
+                if before.inertia.negative > 0:  # a contact change left it unstable: it moves on at once
+                    _, vectors = smallest_eigenpairs(
+                        cm.model.evaluate(current.state, hessian=True).hessian, k=1
                     )
-                    break
-                current = record(_point(robot, cm, after.state, after.inertia.negative, direction))
-                before = after
-        if direction == "load":
-            if ramp.critical_field_mt is None and lam_target < 1 + until_actuated:
-                targets.append(lam_target + 1.0)
-                continue
-            ramp.field_max_mt = lam_target * bmax
-            if release:
-                targets.append(0.0)
+                    current = snap(
+                        current.state, vectors[:, 0], "contact change", current, current.state.lam, sign
+                    )
+                    continue
+                steps_iter = follow(cm.model, before, options, (), on_unstable="ignore")
+                fresh = bool(ramp.events) and ramp.events[-1].field_mt == current.field_mt
+                while True:
+                    try:
+                        after: PathPoint = next(steps_iter)
+                    except StopIteration as stop:
+                        if fresh:  # no path on from a contact change: the robot tips over (a fold at it)
+                            _, vectors = smallest_eigenpairs(
+                                cm.model.evaluate(current.state, hessian=True).hessian, k=1
+                            )
+                            lam = current.state.lam + sign * tol / bmax
+                            current = snap(
+                                current.state,
+                                vectors[:, 0],
+                                "tipping at a contact change",
+                                current,
+                                lam,
+                                sign,
+                            )
+                            break
+                        raise RampFailed(
+                            f"the free robot's field ramp stopped at B = {current.field_mt:.4g} mT, φ = "
+                            f"{math.degrees(current.phi):.3f}° ({stop.value}); try more steps"
+                        ) from None
+                    stable = after.inertia is not None and after.inertia.negative == 0
+                    turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
+                    if not stable or turned:
+                        critical, mode, kind = critical_point_between(adapter, before, after, q_scale)
+                        if critical is not before.state:
+                            record(_point(robot, cm, critical, 0, direction))
+                        marginal = ramp.points[-1]
+                        lam = critical.lam + sign * tol / bmax
+                        if (lam - lam_target) * sign > 0:
+                            lam = lam_target
+                        current = snap(critical, mode, kind, marginal, lam, sign)
+                        break
+                    worst = _violation(robot, cm, after.state, _force_tol(robot))
+                    if worst is not None:
+                        foot = worst[0]
+                        at = _locate_event(robot, cm, before, after, foot)
+                        record(_point(robot, cm, at, 0, direction))
+                        # at the located crossing the state is an equilibrium of both contact sets: switch
+                        kind = "touch-down" if cm.contacts[foot] == OFF else "lift-off"
+                        ramp.events.append(
+                            ContactEvent(at.lam * bmax, ("bottom", "top")[foot], kind, direction, False)
+                        )
+                        new = _switch(robot, cm, foot)
+                        at, cm = robot.transfer(at, cm, new), new
+                        cm, at = _settle(robot, cm, at, ramp.events, direction, False)
+                        current = record(_point(robot, cm, at, 0, direction))
+                        break
+                    if (after.lam - lam_target) * sign >= 0:
+                        current = record(
+                            _point(
+                                robot, cm, equilibrium_at(adapter, before, after, lam_target), 0, direction
+                            )
+                        )
+                        break
+                    current = record(_point(robot, cm, after.state, after.inertia.negative, direction))
+                    before = after
+                    fresh = False
+            if direction == "load":
+                if ramp.critical_field_mt is None and lam_target < 1 + until_actuated:
+                    targets.append(lam_target + 1.0)
+                    continue
+                ramp.field_max_mt = lam_target * bmax
+                if release:
+                    targets.append(0.0)
+    except _StoppedError as stop:
+        ramp.stopped = str(stop)
+        return ramp
     if release:
         ramp.released = current
     return ramp
