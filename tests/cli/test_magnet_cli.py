@@ -83,3 +83,45 @@ def test_magnet_window_of_two_robots(tmp_path):
     ]
     assert "actuates 1 robot" in result.output
     assert (out / "magnet_window.png").is_file() and (out / "magnet_window.csv").is_file()
+
+
+def test_magnet_free_prints_the_free_robots_critical_field_and_foot_forces(tmp_path):
+    """--free: the robot on the ground, frictionless and with sticking feet, beside the held model: the
+    critical fields, foot forces and net moments printed and in summary.json, the table and the figure
+    of the feet written."""
+    out = tmp_path / "free"
+    args = ["magnet", "reference", "--mesh-size", "6", "--steps", "10", "--moment", "0.1", "--free"]
+    result = runner.invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    free = json.loads((out / "summary.json").read_text())["free"]
+    text = result.output.replace("\n", " ")
+    for kind, name in (("none", "frictionless ground"), ("stick", "sticking feet")):
+        r = free[kind]
+        assert r["actuated"], kind
+        assert f"free robot, {name}: critical field B_c = {r['critical_field_mT']:.5g} mT" in text
+        n = r["at_critical"]["normal_N"]
+        assert (n[0] == n[1] and sum(n) == r["weight_N"]) or abs(sum(n) - r["weight_N"]) < 1e-6 * r[
+            "weight_N"
+        ]
+        assert r["released"]["net_moment_strength"] > 0.0
+    # sticking feet hold the feet's distance: a stiffer robot
+    assert free["stick"]["critical_field_mT"] > free["none"]["critical_field_mT"]
+    assert free["none"]["critical_field_mT"] < free["held_critical_field_mT"]
+    for name in ("magnet_free_path.csv", "magnet_feet.png", "magnet_path.csv", "summary.json"):
+        assert (out / name).is_file(), name
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (["--free", "--friction", "glue"], "--friction"),
+        (["--friction", "stick"], "--friction"),  # without --free
+        (["--free", "--window"], "--free"),
+    ],
+)
+def test_magnet_free_rejects_bad_options(tmp_path, args, option):
+    out = tmp_path / "never"
+    result = runner.invoke(app, ["magnet", "reference", "--mesh-size", "6", *args, "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert option in result.output and "Traceback" not in result.output
+    assert not out.exists()

@@ -39,6 +39,8 @@ from curvefold.cli._common import (
 # the magnet command's outputs, beside config.toml, checkpoint.jsonl and manifest.json
 PATH_CSV, WINDOW_CSV = "magnet_path.csv", "magnet_window.csv"
 ROTATION_PNG, WINDOW_PNG = "magnet_rotation.png", "magnet_window.png"
+FREE_CSV, FEET_PNG = "magnet_free_path.csv", "magnet_feet.png"
+FRICTIONS = {"both": ("none", "stick"), "none": ("none",), "stick": ("stick",)}
 
 
 @app.command()
@@ -80,6 +82,19 @@ def magnet(
         str,
         typer.Option(help="θ of the robots of --window \\[deg], comma-separated (barrier rises as θ falls)."),
     ] = "70,65,60",
+    free: Annotated[
+        bool,
+        typer.Option(
+            "--free/--held",
+            help="--free: the robot free on the ground, both handles turning, its feet (the crease ends) "
+            "unilateral supports with friction (--friction); the held model is ramped too, for comparison. "
+            "--held (default): the bottom handle held.",
+        ),
+    ] = False,
+    friction: Annotated[
+        str,
+        typer.Option(help="With --free: the feet's friction, 'stick' (no sliding), 'none', or 'both'."),
+    ] = "both",
     R: ROpt = None,
     theta: ThetaOpt = None,
     s0: S0Opt = None,
@@ -116,6 +131,12 @@ def magnet(
             _fail(f"--{name.replace('_', '-')} = {value:g} is out of range: it must be > 0")
     if steps < 2:
         _fail(f"--steps = {steps} is out of range: it must be ≥ 2")
+    if friction not in FRICTIONS:
+        _fail(f"--friction must be one of {', '.join(FRICTIONS)}, got {friction!r}")
+    if free and window:
+        _fail("--free does not apply with --window (selective actuation uses the held model)")
+    if not free and friction != "both":
+        _fail("--friction applies with --free only")
     try:
         direction = magnets.parse_direction(field_direction, "--field-direction")
         top_direction = (
@@ -148,6 +169,8 @@ def magnet(
         "steps": steps,
         "window_theta": thetas,
     }
+    if free:  # only then: the held runs' options (and so their folders' keys) stay as they were
+        options["free"] = {"friction": friction}
     folder = out if out is not None else Path("results") / f"magnet-{preset}"
     from curvefold import __version__
     from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
@@ -201,12 +224,34 @@ def magnet(
                 info=f"{label} B = {p.field_mt:9.2f} mT  φ = {math.degrees(p.phi):6.2f}°  branch {p.branch}",
             )
 
+        free_ramps: dict = {}
         try:
             if window:
                 labelled = [(f"θ = {th:g}°", r) for th, r in zip(thetas, robots, strict=True)]
                 found = magnets.selective_window(labelled, steps, on_point=lambda k, p: on_point(p, k))
             else:
                 ramp = magnets.field_ramp(robots[0], steps, on_point=on_point, until_actuated=3)
+            if free:
+                from curvefold.studies import magnet_robot
+
+                for kind in FRICTIONS[friction]:
+                    free_robot = magnet_robot.build_free_robot(
+                        PRESETS[preset](**parameters),
+                        direction,
+                        b_max,
+                        moment,
+                        friction=kind,
+                        magnet_direction=top_direction,
+                    )
+                    free_ramps[kind] = (
+                        free_robot,
+                        magnet_robot.free_robot_ramp(
+                            free_robot,
+                            steps,
+                            until_actuated=3,
+                            on_point=lambda p, k=kind: on_point(p, f"free ({k})"),
+                        ),
+                    )
         except (NewtonDidNotConverge, MinimizationDidNotConverge, magnets.RampFailed) as err:
             _run_fail(f"the solver did not converge; nothing was written beside config.toml.\n{err}")
     from curvefold.viz.magnet_figures import plot_actuation_window, plot_rotation_vs_field
@@ -245,11 +290,104 @@ def magnet(
         plot_rotation_vs_field(
             rows, summary["ramp"], partial / ROTATION_PNG, f"{preset}: |m| = {moment:g} A·m²"
         )
+    if free_ramps:
+        summary["free"] = _free_summary(free_ramps, ramp)
+        _write_csv(
+            partial / FREE_CSV,
+            [{"friction": k, **p.row()} for k, (_, r) in free_ramps.items() for p in r.points],
+        )
+        from curvefold.viz.magnet_figures import plot_foot_forces
+
+        plot_foot_forces(
+            {
+                k: {"rows": [p.row() for p in r.points], "summary": r.summary()}
+                for k, (_, r) in free_ramps.items()
+            },
+            partial / FEET_PNG,
+            f"{preset} free on the ground: |m| = {moment:g} A·m²",
+        )
     summary["mesh"] = {"target_edge_mm": parameters["mesh_size"], "unknowns": robots[0].model.n_unknowns}
     summary["wall_time_s"] = time.perf_counter() - started
     (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False, default=float))
     results.publish(plan)
     _report(summary, window, folder)
+
+
+def _free_summary(free_ramps: dict, held) -> dict:
+    """The free robot's results per friction model, with the crawling bias from its reactions and the
+    held model's numbers it is compared with."""
+    from curvefold.studies import magnet_robot
+
+    out: dict = {
+        "model": "both handles free in the plane normal to the hinge axis, each foot (the crease ends) a "
+        "unilateral support (active set), sticking ('stick') or frictionless ('none'); the robot's weight a "
+        "constant load",
+        "held_critical_field_mT": held.critical_field_mt,
+        "held_estimate_free_critical_field_mT": None
+        if held.critical_field_mt is None or held.free_robot_factor is None
+        else held.critical_field_mt / (1 + held.free_robot_factor),
+        "held_free_robot_field_mT": held.free_robot_field_mt,
+    }
+    for kind, (robot, ramp) in free_ramps.items():
+        record = ramp.summary()
+        crawling = {}
+        for name, point in (
+            ("designed", ramp.points[0]),
+            ("landed", ramp.landed),
+            ("released", ramp.released),
+        ):
+            if point is not None and ramp.stopped is None:
+                crawling[name] = magnet_robot.free_crawling_bias(robot, point, 1.0).record()
+        record["crawling"] = crawling
+        record["hessian_at_rest"] = magnet_robot.hessian_nullity(robot, robot.initial, ramp.points[0].state)
+        out[kind] = record
+    return out
+
+
+def _report_free(free: dict) -> None:
+    for kind in ("none", "stick"):
+        if kind not in free:
+            continue
+        r = free[kind]
+        name = {"none": "frictionless ground", "stick": "sticking feet"}[kind]
+        if r["actuated"]:
+            at = r["at_critical"]
+            console.print(
+                f"free robot, {name}: critical field B_c = {r['critical_field_mT']:.5g} mT (φ = "
+                f"{r['critical_phi_deg']:.2f}°), foot forces there N = {at['normal_N'][0]:.4g}, "
+                f"{at['normal_N'][1]:.4g} N (bottom, top), T = {at['friction_N'][0]:.4g}, "
+                f"{at['friction_N'][1]:.4g} N; friction needed |T|/N up to {r['friction_demand']:.3g}"
+            )
+        else:
+            console.print(f"free robot, {name}: not actuated up to {r['field_max_mT']:.4g} mT")
+        lifts = [e for e in r["contact_events"] if e["kind"] == "lift-off"]
+
+        def said(e: dict) -> str:
+            how = "field rising" if e["direction"] == "load" else "field falling"
+            return (
+                f"{e['foot']} foot at {e['field_mT']:.5g} mT ({how}{', landing from a snap' * e['at_snap']})"
+            )
+
+        console.print("  no foot lifts off" if not lifts else "  lift-off: " + "; ".join(map(said, lifts)))
+        for label in ("landed", "released"):
+            p = r[label]
+            if p is not None:
+                where = "after the snap, field on" if label == "landed" else "with the field off"
+                lowest = min(p["clearance_mm"].values())
+                below = " (BELOW it: other parts would touch the ground first)" if lowest < -1e-3 else ""
+                console.print(
+                    f"  {where}: φ = {p['phi_deg']:.2f}° (branch {p['branch']}), net moment "
+                    f"{p['net_moment_strength']:.4g} A·m²; lowest point {lowest:.3g} mm above the ground"
+                    + below
+                )
+        if r["stopped"]:
+            console.print(f"  the ramp stopped: {r['stopped']}")
+    estimate = free.get("held_estimate_free_critical_field_mT")
+    if estimate is not None:
+        console.print(
+            f"held model: B_c = {free['held_critical_field_mT']:.5g} mT; its estimate for a robot turning "
+            f"both handles {estimate:.5g} mT"
+        )
 
 
 def _report(summary: dict, window: bool, folder: Path) -> None:
@@ -289,6 +427,8 @@ def _report(summary: dict, window: bool, folder: Path) -> None:
                 f"{released['net_moment_strength']:.4g} A·m², magnets "
                 f"{released['angle_between_magnets_deg']:.1f}° apart"
             )
+    if "free" in summary:
+        _report_free(summary["free"])
     console.print(f"results in [bold]{folder}[/]")
 
 

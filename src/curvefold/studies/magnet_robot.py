@@ -458,7 +458,13 @@ class ContactEvent:
     at_snap: bool
 
     def record(self) -> dict:
-        return dataclasses.asdict(self)
+        return {
+            "field_mT": self.field_mt,
+            "foot": self.foot,
+            "kind": self.kind,
+            "direction": self.direction,
+            "at_snap": self.at_snap,
+        }
 
 
 @dataclass

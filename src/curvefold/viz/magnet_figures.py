@@ -1,5 +1,5 @@
-"""Figures of magnetic actuation: the handle rotation against the field with its snaps, and the field
-windows that actuate several robots one after another.
+"""Figures of magnetic actuation: the handle rotation against the field with its snaps, the field
+windows that actuate several robots one after another, and the free robot's foot forces along the ramp.
 
 Input: plain rows and summaries (:meth:`curvefold.studies.magnets.FieldPoint.row`,
 :meth:`~curvefold.studies.magnets.FieldRamp.summary`,
@@ -110,6 +110,66 @@ def plot_actuation_window(robots: list[dict], windows: list[dict], out: Path) ->
     return _finish(
         fig, ax, "selective actuation: the fields that actuate only some robots", "upper left", out
     )
+
+
+_FRICTION_STYLE = {"none": ("tab:blue", "frictionless ground"), "stick": ("tab:red", "sticking feet")}
+
+
+def plot_foot_forces(ramps: dict[str, dict], out: Path, title: str = "") -> Path:
+    """The free robot's feet along the rising field, for each contact model (`ramps`: friction →
+    {"rows": :meth:`~curvefold.studies.magnet_robot.RobotPoint.row` dicts, "summary": the ramp's
+    summary}): the normal force on each foot [mN] (top), the friction force on the bottom foot [N]
+    (middle) and the handles' relative rotation φ [deg] (bottom), up to the snap off the designed branch,
+    which is marked. Writes `out` (PNG) and returns it."""
+    fig, (ax_n, ax_t, ax_p) = plt.subplots(3, 1, figsize=(6.4, 7.6), sharex=True)
+    for friction, ramp in ramps.items():
+        colour, label = _FRICTION_STYLE.get(friction, ("k", friction))
+        summary = ramp["summary"]
+        b_c = summary.get("critical_field_mT")
+        rows = [r for r in ramp["rows"] if r["direction"] == "load" and (b_c is None or r["field_mT"] <= b_c)]
+        b = [r["field_mT"] for r in rows]
+        ax_n.plot(b, [1e3 * r["N_bottom"] for r in rows], "-", color=colour, lw=2.2, label=f"{label}: bottom")
+        ax_n.plot(
+            b,
+            [1e3 * r["N_top"] for r in rows],
+            "--",
+            color="k" if colour == "k" else colour,
+            lw=1.0,
+            label=f"{label}: top",
+        )
+        ax_t.plot(b, [r["T_bottom"] for r in rows], "-", color=colour, lw=1.8, label=label)
+        ax_p.plot(b, [r["phi_deg"] for r in rows], "-", color=colour, lw=1.8, label=label)
+        if b_c is not None:
+            for ax in (ax_n, ax_t, ax_p):
+                ax.axvline(b_c, color=colour, lw=0.8, ls=":")
+            ax_p.text(
+                b_c,
+                0.9,
+                f" $B_c$ = {b_c:.5g} mT",
+                transform=ax_p.get_xaxis_transform(),
+                fontsize=8,
+                color=colour,
+                ha="right",
+                rotation=90,
+                va="top",
+            )
+    weight = next(iter(ramps.values()))["summary"].get("weight_N")
+    if weight:
+        ax_n.axhline(1e3 * weight / 2, color="0.6", lw=0.8, ls=":", zorder=0)
+        ax_n.set_ylim(0.0, 1e3 * weight * 1.05)
+    ax_n.set_ylabel("normal force N [mN]")
+    ax_t.set_ylabel("friction on the bottom foot T [N]")
+    ax_p.set_ylabel("relative rotation φ [deg]")
+    ax_p.set_xlabel("field B [mT]")
+    ax_n.set_title(title or "the free robot's feet along the rising field")
+    for ax in (ax_n, ax_t, ax_p):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
 
 
 def _finish(fig, ax, title: str, legend: str, out: Path) -> Path:
