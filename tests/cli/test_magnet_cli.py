@@ -100,9 +100,8 @@ def test_magnet_free_prints_the_free_robots_critical_field_and_foot_forces(tmp_p
         assert r["actuated"], kind
         assert f"free robot, {name}: critical field B_c = {r['critical_field_mT']:.5g} mT" in text
         n = r["at_critical"]["normal_N"]
-        assert (n[0] == n[1] and sum(n) == r["weight_N"]) or abs(sum(n) - r["weight_N"]) < 1e-6 * r[
-            "weight_N"
-        ]
+        assert n[0] == pytest.approx(n[1], rel=1e-6)  # the designed robot is symmetric
+        assert sum(n) == pytest.approx(r["weight_N"], rel=1e-6)
         assert r["released"]["net_moment_strength"] > 0.0
     # sticking feet hold the feet's distance: a stiffer robot
     assert free["stick"]["critical_field_mT"] > free["none"]["critical_field_mT"]
