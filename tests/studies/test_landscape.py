@@ -179,7 +179,7 @@ def test_a_traced_branch_ends_its_stable_part_at_the_limit_point_where_the_path_
     path = physical_path(hinge, [12.0], max_step_deg=2.0)
     snap = next(j for j in path.jumps if j.kind == "limit point")
     before = [p for p in path.points if p.phi < snap.phi_from - math.radians(0.5)][-1]
-    [branch] = explore_branches(
+    branch, *images = explore_branches(
         hinge,
         [Seed(before.state, "before the snap")],
         (-10.0, 40.0),
@@ -187,6 +187,7 @@ def test_a_traced_branch_ends_its_stable_part_at_the_limit_point_where_the_path_
         max_points=20,
         switch_depth=0,
     )
+    assert [b.origin for b in images] in ([], [f"mirror image of {branch.name}"])
     limits = [c for c in branch.critical_points if c["kind"] == "limit" and c["located"]]
     nearest = min(limits, key=lambda c: abs(c["phi_deg"] - math.degrees(snap.phi_from)))
     assert nearest["phi_deg"] == pytest.approx(math.degrees(snap.phi_from), abs=0.05)

@@ -483,7 +483,11 @@ def smallest_eigenpairs(A: sp.spmatrix, k: int = 6, sigma: float | None = None):
         return w[:k], v[:, :k]
     fac = factorize(A - sigma * sp.identity(n, format="csc"))
     op = spla.LinearOperator((n, n), matvec=fac.solve, dtype=float)
-    mu, v = spla.eigsh(op, k=k, which="LM", tol=1e-10)
+    # a fixed start vector: ARPACK's default is random, and with it the signs of the modes (so the side a
+    # branch switch takes first) changed from run to run; pseudo-random, so that it is not orthogonal to
+    # the modes of a symmetry class, as a constant vector is to the antisymmetric ones
+    v0 = np.random.default_rng(0).standard_normal(n)
+    mu, v = spla.eigsh(op, k=k, which="LM", tol=1e-10, v0=v0)
     w = sigma + 1.0 / mu
     order = np.argsort(w)
     return w[order], v[:, order]

@@ -49,6 +49,7 @@ from curvefold.mechanics.branching import CriticalPoint, critical_point, switch_
 from curvefold.mechanics.deflation import DeflationDidNotConverge, DeflationOptions, deflated_solve
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import HingeModel
+from curvefold.studies.mirror import HingeMirror, hinge_mirror
 from curvefold.studies.physical_path import LOCATE
 
 __all__ = ["Branch", "BranchPoint", "DeflatedEquilibrium", "Seed", "deflated_equilibria", "explore_branches"]
@@ -61,6 +62,7 @@ class Seed:
     state: State
     origin: str
     tangent: NDArray[np.float64] | None = None  # set for a switched branch: trace along it only
+    parent: str | None = None  # a switched branch's seed: the name of the branch it leaves
 
 
 @dataclass
@@ -133,13 +135,13 @@ class _Catalogue:
             (branch.name, np.array([_scaled(p.state, self.q_scale) for p in branch.points]))
         )
 
-    def nearest(self, state: State) -> tuple[str | None, float]:
-        """The branch whose polyline passes closest to `state`, and the distance relative to the local
-        segment length (inf if none)."""
+    def nearest(self, state: State, exclude: str | None = None) -> tuple[str | None, float]:
+        """The branch (other than `exclude`) whose polyline passes closest to `state`, and the distance
+        relative to the local segment length (inf if none)."""
         y = _scaled(state, self.q_scale)
         best: tuple[str | None, float] = (None, math.inf)
         for name, line in self.polylines:
-            if len(line) < 2:
+            if len(line) < 2 or name == exclude:
                 continue
             a, b = line[:-1], line[1:]
             ab = b - a
@@ -151,8 +153,9 @@ class _Catalogue:
                 best = (name, float(d[i]))
         return best
 
-    def holds(self, state: State) -> str | None:
-        name, d = self.nearest(state)
+    def holds(self, state: State, exclude: str | None = None) -> str | None:
+        """The branch (other than `exclude`) that `state` lies on, or None."""
+        name, d = self.nearest(state, exclude)
         return name if d < self.tolerance else None
 
 
@@ -167,6 +170,7 @@ def explore_branches(
     switch_depth: int = 1,
     on_branch: Callable[[Branch], None] | None = None,
     done: list[Branch] | None = None,
+    mirror: bool = True,
 ) -> list[Branch]:
     """Trace the branches through `seeds` (module docstring).
 
@@ -183,6 +187,9 @@ def explore_branches(
         switch_depth: how many generations of bifurcations are switched at (0: none).
         on_branch: called with each finished branch (saving).
         done: branches already traced (from a checkpoint); their seeds are not traced again.
+        mirror: where the model is mirror-symmetric (:func:`curvefold.studies.mirror.hinge_mirror`), each
+            traced branch's mirror image is added as a branch of its own (module docstring) instead of
+            being traced.
     """
     model = hinge.model
     label = labeller(hinge, fold_fraction)
@@ -202,12 +209,15 @@ def explore_branches(
         lam_min=lam_lo,
         lam_max=lam_hi,
     )
+    reflection = hinge_mirror(hinge) if mirror else None
     queue = [(seed, 0) for seed in seeds]
     while queue:
         seed, depth = queue.pop(0)
-        if seed.tangent is None and catalogue.holds(seed.state) is not None:
+        # a seed on a branch already traced (for a switched one: other than the branch it leaves, next to
+        # which it starts) would trace that branch again
+        if catalogue.holds(seed.state, exclude=seed.parent) is not None:
             continue
-        branch, bifurcations = _trace(
+        branch, bifurcations, seed_index = _trace(
             hinge,
             seed,
             options,
@@ -218,13 +228,34 @@ def explore_branches(
             renewing=max_points is None,
             locate_all=depth < switch_depth,
         )
-        branches.append(branch)
+        found = [branch]
         catalogue.add(branch)
-        if on_branch:
-            on_branch(branch)
+        if reflection is not None:
+            image = _mirrored(
+                hinge,
+                reflection,
+                branch,
+                seed_index,
+                seed.tangent is not None,
+                catalogue,
+                label,
+                len(branches) + 1,
+            )
+            if image is not None:
+                found.append(image)
+                catalogue.add(image)
+        for b in found:
+            branches.append(b)
+            if on_branch:
+                on_branch(b)
         if depth < switch_depth:
             queue += [(s, depth + 1) for s in _switched(hinge, branch, bifurcations, q_scale)]
     return branches
+
+
+def _among(y: NDArray[np.float64], starts: list[NDArray[np.float64]], rtol: float = 1e-6) -> bool:
+    """Whether scaled state `y` is one of `starts` (to `rtol` of its size)."""
+    return any(np.linalg.norm(y - s) <= rtol * max(np.linalg.norm(y), 1.0) for s in starts)
 
 
 def _point(hinge: HingeModel, p: PathPoint, label: Callable[[dict[str, float]], str]) -> BranchPoint:
@@ -256,7 +287,7 @@ def _trace(
     index: int,
     renewing: bool,
     locate_all: bool,
-) -> tuple[Branch, list[CriticalPoint]]:
+) -> tuple[Branch, list[CriticalPoint], int]:
     """The branch through `seed`, and the bifurcations located on it; `renewing`: the step budget renews
     while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed. `locate_all`: every
     change of inertia is located (a branch whose bifurcations are switched at); else only those where
@@ -321,6 +352,7 @@ def _trace(
             critical.append(c)
             records.append(
                 {
+                    "segment": i,
                     "kind": c.kind,
                     "phi_deg": math.degrees(hinge.phi(c.state)),
                     "energy": model.energy(c.state),
@@ -329,16 +361,19 @@ def _trace(
                 }
             )
         else:
-            records.append(_bracketed(hinge, points[i], points[i + 1], a, b))
+            records.append(_bracketed(hinge, i, points[i], points[i + 1], a, b))
     branch.critical_points = records
-    return branch, [c for c in critical if c.kind == "bifurcation"]
+    return branch, [c for c in critical if c.kind == "bifurcation"], len(backward)
 
 
-def _bracketed(hinge: HingeModel, pa: BranchPoint, pb: BranchPoint, a: PathPoint, b: PathPoint) -> dict:
+def _bracketed(
+    hinge: HingeModel, i: int, pa: BranchPoint, pb: BranchPoint, a: PathPoint, b: PathPoint
+) -> dict:
     """A change of inertia between two unstable points of a branch, not located: its kind (a limit
     point where the path turned back in φ), the two points' angles and the mean of their energies."""
     turned = a.tangent is not None and b.tangent is not None and a.tangent[-1] * b.tangent[-1] < 0.0
     return {
+        "segment": i,
         "kind": "limit" if turned else "bifurcation",
         "phi_deg": math.degrees(0.5 * (pa.phi + pb.phi)),
         "phi_bracket_deg": sorted([math.degrees(pa.phi), math.degrees(pb.phi)]),
@@ -346,6 +381,70 @@ def _bracketed(hinge: HingeModel, pa: BranchPoint, pb: BranchPoint, a: PathPoint
         "negative_eigenvalues": [a.inertia.negative, b.inertia.negative],
         "located": False,
     }
+
+
+# a mirrored point is an equilibrium when its residual is below this fraction of the force scale (the
+# continuation converges to 1e-9 of it) and its energy that of its original to this fraction
+MIRROR_RESIDUAL = 1e-7
+MIRROR_ENERGY = 1e-9
+
+
+def _mirrored(
+    hinge: HingeModel,
+    reflection: HingeMirror,
+    branch: Branch,
+    seed_index: int,
+    switched: bool,
+    catalogue: _Catalogue,
+    label: Callable[[dict[str, float]], str],
+    index: int,
+) -> Branch | None:
+    """The mirror image of `branch` as a branch of its own, point by point (the same φ, energies, moment
+    and inertia; the folds swapped), walked out from the image of its seed as tracing would be and cut
+    where it runs into a branch already in the catalogue (the branch itself included: a branch may be
+    its own mirror image, wholly, as the symmetric branch, or in part). None where the image of the seed
+    is on a branch already (but for a `switched` branch, traced one way from next to the branch it left
+    at a bifurcation, as tracing does), or a mirrored point fails to be an equilibrium of the energy of
+    its original (then the image is traced like any other branch)."""
+    model = hinge.model
+    seed = branch.points[seed_index].state
+    if _among(_scaled(reflection.image(seed), catalogue.q_scale), [_scaled(seed, catalogue.q_scale)]):
+        return None  # the seed is its own image: so is the branch through it
+    images = []
+    for p in branch.points:
+        state = reflection.image(p.state)
+        ev = model.evaluate(state, hessian=False)
+        residual = float(np.linalg.norm(ev.residual))
+        equal = abs(ev.energy - p.energy) <= MIRROR_ENERGY * max(abs(p.energy), ev.force_scale * 1e-6)
+        if not (residual <= MIRROR_RESIDUAL * ev.force_scale + ev.roundoff and equal):
+            return None
+        images.append(state)
+    if not switched and catalogue.holds(images[seed_index]) is not None:
+        return None
+    lo, hi = 0, len(images) - 1
+    # an end that joined branch X joins X's mirror image, unless the walk meets a branch in the catalogue
+    ends = [e.replace("joins ", "joins the mirror image of ", 1) for e in branch.ends]
+    for side, steps in ((0, range(seed_index - 1, -1, -1)), (1, range(seed_index + 1, len(images)))):
+        for taken, i in enumerate(steps, start=1):
+            joined = catalogue.holds(images[i]) if taken > 2 else None
+            if joined is not None:
+                ends[side] = f"joins {joined}"
+                if side == 0:
+                    lo = i
+                else:
+                    hi = i
+                break
+    points = []
+    for p, state in zip(branch.points[lo : hi + 1], images[lo : hi + 1], strict=True):
+        folds = hinge.fold_angles(state)
+        y, z = hinge.handle_translation(state)
+        points.append(dataclasses.replace(p, y=y, z=z, folds=folds, label=label(folds), state=state))
+    image = Branch("", f"mirror image of {branch.name}", points, (ends[0], ends[1]))
+    image.name = f"B{index}: " + "→".join(image.labels)
+    image.critical_points = [
+        {**c, "segment": c["segment"] - lo} for c in branch.critical_points if lo <= c["segment"] < hi
+    ]
+    return image
 
 
 # the catalogue's step budget per side of a branch: renewed while the branch keeps moving in φ, by at
@@ -401,6 +500,7 @@ def _switched(
                     state,
                     f"bifurcation of {branch.name} at φ = {phi:.2f}° ({'+-'[sign < 0]} mode)",
                     chord / np.linalg.norm(chord),
+                    parent=branch.name,
                 )
             )
     return seeds
