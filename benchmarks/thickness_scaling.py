@@ -135,10 +135,9 @@ def main() -> None:
             if substeps
             else ""
         )
-        + (
-            f"Not found at t = {study.start_thickness:g} mm: {', '.join(study.not_found)}.\n\n"
-            if study.not_found
-            else ""
+        + "".join(
+            f"Not found at t = {study.start_thickness:g} mm: {n}: {why}.\n\n"
+            for n, why in study.not_found.items()
         )
     )
     if check is not None:

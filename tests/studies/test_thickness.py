@@ -133,7 +133,7 @@ def test_study_follows_b_and_folded_down_and_up(design):
     stayed stable, energies grow with t, and the folded state's φ* approaches the stretch-free 100° as the
     sheet thins (the trend :mod:`curvefold.studies.folded_state` describes)."""
     study = thickness_study(design, [0.35, 0.5, 0.7])
-    assert study.not_found == [] and study.unknowns == build_hinge_model(design, 110.0).model.n_unknowns
+    assert study.not_found == {} and study.unknowns == build_hinge_model(design, 110.0).model.n_unknowns
     for followed in study.states.values():
         assert followed.lost == []
         assert [s.thickness for s in followed.states] == [0.35, 0.5, 0.7]

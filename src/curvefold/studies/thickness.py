@@ -35,7 +35,7 @@ from curvefold.mechanics import NewtonOptions, State, factorize, newton
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import HingeModel, Start, Supports, build_hinge_model
-from curvefold.studies.physical_path import Equilibrium, physical_path
+from curvefold.studies.physical_path import Equilibrium, PathFollowingFailed, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 
 __all__ = [
@@ -284,9 +284,10 @@ def intermediate_states(
     fold_fraction: float = FOLDED_FRACTION,
     search_deg: float = 60.0,
     max_step_deg: float = 2.0,
-) -> dict[str, ThicknessState]:
+) -> tuple[dict[str, ThicknessState], dict[str, str]]:
     """States A, B and folded of `hinge` (built with the default starts: φ = 0 as designed), each solved
-    where M = 0 and measured; a state not found (or not stable) is left out.
+    where M = 0 and measured; returns (the states found and stable with φ free, by name; why each other
+    state was not found, by name).
 
     * A: the first stable state on the physical path loading from φ = 0 (to at most `search_deg`
       [deg], steps of `max_step_deg`): between two points of one one-crease branch where M crosses zero
@@ -296,6 +297,7 @@ def intermediate_states(
       :func:`curvefold.studies.folded_state.folded_rest_state` starts).
     """
     found: dict[str, ThicknessState] = {}
+    missing: dict[str, str] = {}
     points: list[Equilibrium] = []
 
     def watch(p: Equilibrium) -> None:
@@ -309,14 +311,29 @@ def intermediate_states(
         physical_path(
             hinge, [search_deg], max_step_deg=max_step_deg, fold_fraction=fold_fraction, on_point=watch
         )
+        missing["A"] = f"M crosses zero upwards on no one-crease branch on loading to {search_deg:g}°"
+    except PathFollowingFailed as err:
+        missing["A"] = f"the loading path failed before A: {err}"
     except _FoundStateAError:
         a, b = points[-2], points[-1]
-        ma, mb = hinge.moment(a.state), hinge.moment(b.state)
-        near = a if abs(ma) <= abs(mb) else b
-        found["A"] = measure_state(hinge, released_state(hinge, near.state), "A", fold_fraction)
+        near = a if abs(hinge.moment(a.state)) <= abs(hinge.moment(b.state)) else b
+        try:
+            found["A"] = measure_state(hinge, released_state(hinge, near.state), "A", fold_fraction)
+        except ReleasedStateNotFound as err:
+            missing["A"] = f"not released from the loading path's bracket: {err}"
     for name, start in (("B", "pseudocrease-upper"), ("folded", "folded")):
-        found[name] = started_state(hinge, start, name, fold_fraction)
-    return {k: v for k, v in found.items() if v.stable}
+        try:
+            found[name] = started_state(hinge, start, name, fold_fraction)
+        except (MinimizationDidNotConverge, ReleasedStateNotFound) as err:
+            missing[name] = f"not reached from the {start} model: {str(err).splitlines()[0]}"
+    for name, s in list(found.items()):
+        if not s.stable:
+            missing[name] = (
+                f"the state solved at φ = {s.phi_deg:.2f}° is not stable (dM/dφ = {s.stiffness:.4g} "
+                f"N·mm/rad², {s.negative_eigenvalues} negative eigenvalues at fixed φ)"
+            )
+            del found[name]
+    return found, missing
 
 
 def follow_state(
@@ -397,7 +414,7 @@ class ThicknessStudy:
         parameters: the design's parameters at the start; mesh_size [mm]; unknowns: of the model.
         start_thickness: where the states were found [mm]; thicknesses: those asked for [mm].
         states: by name, each a :class:`FollowedState`.
-        not_found: the states not found at the start thickness.
+        not_found: the states not found at the start thickness, each with why.
         wall_time_s: time taken [s].
     """
 
@@ -407,7 +424,7 @@ class ThicknessStudy:
     start_thickness: float
     thicknesses: list[float]
     states: dict[str, FollowedState]
-    not_found: list[str]
+    not_found: dict[str, str]
     wall_time_s: float
 
 
@@ -451,7 +468,7 @@ def thickness_study(
         return hinges[t]
 
     t0 = float(design.thickness)
-    seeds = intermediate_states(hinge_at(t0), fold_fraction)
+    seeds, missing = intermediate_states(hinge_at(t0), fold_fraction)
     for s in seeds.values():
         if on_state:
             on_state(s)
@@ -517,6 +534,6 @@ def thickness_study(
         start_thickness=t0,
         thicknesses=sorted(values),
         states=states,
-        not_found=[n for n in STATE_NAMES if n not in seeds],
+        not_found=missing,
         wall_time_s=time.perf_counter() - started,
     )
