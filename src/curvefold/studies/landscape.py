@@ -143,20 +143,25 @@ class _Catalogue:
         for name, line in self.polylines:
             if len(line) < 2 or name == exclude:
                 continue
-            a, b = line[:-1], line[1:]
-            ab = b - a
-            length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-            t = np.clip(np.einsum("ij,ij->i", y - a, ab) / length2, 0.0, 1.0)
-            d = np.linalg.norm(y - a - t[:, None] * ab, axis=1) / np.sqrt(length2)
-            i = int(np.argmin(d))
-            if d[i] < best[1]:
-                best = (name, float(d[i]))
+            d = _distance_to_polyline(y, line)
+            if d < best[1]:
+                best = (name, d)
         return best
 
     def holds(self, state: State, exclude: str | None = None) -> str | None:
         """The branch (other than `exclude`) that `state` lies on, or None."""
         name, d = self.nearest(state, exclude)
         return name if d < self.tolerance else None
+
+
+def _distance_to_polyline(y: NDArray[np.float64], line: NDArray[np.float64]) -> float:
+    """Distance from scaled point `y` to the polyline (k ≥ 2, dim) of scaled points, relative to the
+    length of the segment it is nearest."""
+    a, b = line[:-1], line[1:]
+    ab = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    t = np.clip(np.einsum("ij,ij->i", y - a, ab) / length2, 0.0, 1.0)
+    return float(np.min(np.linalg.norm(y - a - t[:, None] * ab, axis=1) / np.sqrt(length2)))
 
 
 def explore_branches(
@@ -227,6 +232,7 @@ def explore_branches(
             len(branches),
             renewing=max_points is None,
             locate_all=depth < switch_depth,
+            reflection=reflection,
         )
         found = [branch]
         catalogue.add(branch)
@@ -287,6 +293,7 @@ def _trace(
     index: int,
     renewing: bool,
     locate_all: bool,
+    reflection: HingeMirror | None = None,
 ) -> tuple[Branch, list[CriticalPoint], int]:
     """The branch through `seed`, and the bifurcations located on it; `renewing`: the step budget renews
     while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed. `locate_all`: every
@@ -299,6 +306,14 @@ def _trace(
     sides: list[tuple[list[PathPoint], str]] = []
     start = equilibrium_point(model, state, hinge.probes, q_scale)
     directions = [1.0] if seed.tangent is not None else [1.0, -1.0]
+    # with a mirror: the images of the points traced so far, so that a branch that runs into its own
+    # mirror image (the rest of it is that image, added afterwards) stops there; not for a branch
+    # whose seed is its own image, which is its own image throughout
+    images = None
+    if reflection is not None:
+        seed_image = _scaled(reflection.image(state), q_scale)
+        if not _among(seed_image, [_scaled(state, q_scale)]):
+            images = [seed_image]
     for sign in directions:
         tangent = seed.tangent if seed.tangent is not None else sign * start.tangent
         first = PathPoint(start.lam, state, 0, 0, 0, start.inertia, {}, tangent, 0, q_scale)
@@ -330,6 +345,11 @@ def _trace(
                 if joined is not None:
                     end = f"joins {joined}"
                     break
+            if images is not None:
+                if len(points) > 3 and _distance_to_polyline(y, np.array(images)) < catalogue.tolerance:
+                    end = "joins its mirror image"
+                    break
+                images.append(_scaled(reflection.image(p.state), q_scale))
         sides.append((points, end))
     forward, end_forward = sides[0]
     backward, end_backward = sides[1] if len(sides) > 1 else ([], "bifurcation")
@@ -423,7 +443,7 @@ def _mirrored(
         return None
     lo, hi = 0, len(images) - 1
     # an end that joined branch X joins X's mirror image, unless the walk meets a branch in the catalogue
-    ends = [e.replace("joins ", "joins the mirror image of ", 1) for e in branch.ends]
+    ends = [e.replace("joins B", "joins the mirror image of B", 1) for e in branch.ends]
     for side, steps in ((0, range(seed_index - 1, -1, -1)), (1, range(seed_index + 1, len(images)))):
         for taken, i in enumerate(steps, start=1):
             joined = catalogue.holds(images[i]) if taken > 2 else None
