@@ -234,6 +234,17 @@ def report(title, table, keys, runs, show_levels):
                 f"ratio curvefold [{c[1]}, {c[2]}] / Kratos [{k[1]}, {k[2]}]: unknowns {c[2] / k[2]:.2f}, "
                 f"max err (λ ≥ 0.1) {e_ratio:.2f}, path wall time {c[5] / k[5]:.2f}"
             )
+    # at equal accuracy: the cheapest curvefold run at most as far from the table as each Kratos run
+    for k in kr:
+        good = [c for c in cf if c[4] <= k[4]]
+        if not good:
+            print(f"equal error: no curvefold run is within Kratos [{k[1]}]'s {100 * k[4]:.2f} %")
+            continue
+        c = min(good, key=lambda c: c[5])
+        print(
+            f"equal error: curvefold [{c[1]}, {c[2]} unknowns, {100 * c[4]:.2f} %] / Kratos [{k[1]}, {k[2]} "
+            f"unknowns, {100 * k[4]:.2f} %]: path wall time {c[5] / k[5]:.2f}"
+        )
 
 
 def main() -> int:
@@ -242,6 +253,11 @@ def main() -> int:
     ap.add_argument("--threads", type=int, default=1, help="Kratos OpenMP threads (default 1, see the docs)")
     ap.add_argument("--substeps", type=int, default=1, help="Kratos solution steps per tabulated load level")
     ap.add_argument("--annulus-mesh", default="10x80", help="radial x around, both codes (Sze: 10x80)")
+    ap.add_argument(
+        "--curvefold-meshes",
+        default="16x1,32x2,40x3,48x3,64x4",
+        help="cantilever meshes for curvefold, NXxNY (each rectangle cut into two triangles)",
+    )
     ap.add_argument("--tol", type=float, default=1e-8, help="Kratos relative residual tolerance")
     ap.add_argument("--verbose", action="store_true", help="Kratos: iterations per step")
     ap.add_argument("--no-curvefold", action="store_true", help="run Kratos only")
@@ -313,7 +329,7 @@ def main() -> int:
             t0 = time.perf_counter()
             curvefold_cantilever(ref, lams[:2], 4, 1)  # warm-up: JAX tracing / compilation, not timed below
             print(f"curvefold warm-up (JAX trace + compile, 4x1, 2 levels): {time.perf_counter() - t0:.1f} s")
-            for nx, ny in ((16, 1), (32, 2)):
+            for nx, ny in (tuple(int(v) for v in m.split("x")) for m in args.curvefold_meshes.split(",")):
                 runs.append(("curvefold", f"KL tri {nx}x{ny}x2", curvefold_cantilever(ref, lams, nx, ny)))
         report("a. cantilever under end shear (Sze 3.1)", table, ("U", "W"), runs, (0.25, 0.5, 0.75))
         print("exact elastica at P = 4: W = 6.6996, -U = 3.2894 (the table's S4R 16x1: 6.698, 3.286)")

@@ -5,9 +5,11 @@ the opposite edge, evaluated at a deformed state (two Newton steps of the full l
 element energies, element gradients + Hessians (the kernel :func:`curvefold.mechanics.element.backend`
 selects: numba by default, ``CURVEFOLD_KERNEL=jax`` for the JAX kernels), assembly into the reduced CSR
 matrix, factorisation, solve; then the ratio of one full iteration (evaluation with Hessian + factorisation +
-solve + one line-search evaluation) to one factorisation. Peak memory is the process's maximum resident set
-size. The kernels' first-call time is measured once, in a fresh process with JAX's persistent compilation
-cache off (for numba: the load from numba's cache; its cold compile time is in ``perf_element.py``).
+solve: Newton evaluates the full step with its Hessian at once, the next iteration's, and evaluates without
+it only the shorter steps of a backtracking line search) to one factorisation. Peak memory is the
+process's maximum resident set size. The kernels' first-call time is measured once, in a fresh process
+with JAX's persistent compilation cache off (for numba: the load from numba's cache; its cold compile time
+is in ``perf_element.py``).
 
     .venv/bin/python benchmarks/perf_newton.py [--sizes 13,29,58,92,130] [--repeat 3]
 """
@@ -90,15 +92,12 @@ def measure(n: int, repeat: int) -> dict[str, float]:
         keep("grad_hess_in_evaluate", ev.timings["elements"])
         keep("assembly", ev.timings["assembly"])
         t = time.perf_counter()
-        model.evaluate(st, hessian=False)
-        keep("line_search_eval", time.perf_counter() - t)
-        t = time.perf_counter()
         fac = factorize(ev.hessian)
         keep("factorize", time.perf_counter() - t)
         t = time.perf_counter()
         fac.solve(ev.residual)
         keep("solve", time.perf_counter() - t)
-    best["iteration"] = best["evaluate"] + best["factorize"] + best["solve"] + best["line_search_eval"]
+    best["iteration"] = best["evaluate"] + best["factorize"] + best["solve"]
     best["unknowns"] = model.n_unknowns
     best["faces"] = model.shell.n_faces
     best["nnz"] = ev.hessian.nnz
@@ -184,7 +183,8 @@ def main() -> None:
         f"`benchmarks/perf_newton.py`, 2 cores, element kernel: {kernel}, factorisation: "
         f"{default_backend()}. One iteration = evaluation "
         "with the Hessian (element energies, element gradients + Hessians, assembly and reduction), "
-        f"factorisation, solve, and one line-search evaluation (energy + gradient). {first}: energies "
+        f"factorisation and solve (Newton evaluates its full step with the Hessian at once; a shorter "
+        f"line-search step costs one more evaluation of energy and gradient). {first}: energies "
         f"{comp['energies']:.2f} s, gradient {comp['grad']:.2f} s, gradient + Hessian "
         f"{comp['grad_hess']:.2f} s. Load average (1 min) at the end: {os.getloadavg()[0]:.1f} "
         f"(shared machine).\n\n{md}",

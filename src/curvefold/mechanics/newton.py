@@ -128,19 +128,22 @@ def newton(
 
 
 def _line_search(model: Model, st: State, ev: Evaluation, d: np.ndarray, opts: NewtonOptions):
+    """Backtracking from the full step: (α, the accepted state, its evaluation with the Hessian), or
+    (α, None, None). The full step, accepted in most iterations, is evaluated with its Hessian at once (the
+    next iteration needs it); shorter ones without, and with it once accepted."""
     r0 = float(ev.residual @ ev.residual)
     slope = float(ev.residual @ d)
     use_energy = opts.merit == "energy" and slope < 0.0
     alpha = 1.0
-    for _ in range(opts.max_backtracks):
+    for k in range(opts.max_backtracks):
         trial = State(st.q + alpha * d, st.lam, st.refs)
-        ev_t = model.evaluate(trial, hessian=False)
+        ev_t = model.evaluate(trial, hessian=k == 0)
         r1 = float(ev_t.residual @ ev_t.residual)
         if np.isfinite(ev_t.energy) and np.isfinite(r1):
             if (use_energy and ev_t.energy <= ev.energy + opts.armijo * alpha * slope) or (
                 r1 <= (1.0 - 2.0 * opts.armijo * alpha) * r0
             ):
-                return alpha, trial, model.evaluate(trial, hessian=True)
+                return alpha, trial, ev_t if k == 0 else model.evaluate(trial, hessian=True)
         alpha *= 0.5
     return alpha, None, None
 
