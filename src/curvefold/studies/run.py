@@ -446,21 +446,19 @@ def _solved(hinge: HingeModel, brackets: list[tuple[tuple, tuple]], found: list[
 def _zero_moment_solved(hinge: HingeModel, a: tuple, b: tuple, iterations: int = 12) -> dict | None:
     """The stable state where M = 0 between two neighbouring points (φ [rad], M, state) of a path or a
     catalogue curve, by regula falsi on M(φ) with the Illinois modification (the end kept twice has its
-    M halved, so neither end sticks), each iterate solved at its φ by Newton from the nearest state
-    solved so far: to the solver's tolerance instead of a linear interpolation over a step (up to 4° on
-    the quick path and 5° in the catalogue: the mirror states A and A′ came out 0.13° and 0.5 % apart).
-    None if a solve fails or the state found is not stable; where the moment does not fall below 1e-8 of
-    the bracket's in `iterations` (its round-off floor), the iterate of least |M|."""
+    M halved, so neither end sticks), each iterate solved at its φ by Newton from the states solved so
+    far, interpolated in φ between the nearest on either side: to the solver's tolerance instead of a
+    linear interpolation over a step (up to 4° on the quick path and 5° in the catalogue: the mirror
+    states A and A′ came out 0.13° and 0.5 % apart). None if a solve fails or the state found is not
+    stable; where the moment does not fall below 1e-8 of the bracket's in `iterations` (its round-off
+    floor), the iterate of least |M|."""
     (pa, ma, state_a), (pb, mb, state_b) = a, b
     tol = 1e-8 * max(abs(ma), abs(mb), 1e-300)
     solved = [(pa, state_a), (pb, state_b)]
     best, kept = (math.inf, None), 0
     for _ in range(iterations):
         phi = pa - ma * (pb - pa) / (mb - ma)
-        near = min(solved, key=lambda p: abs(p[0] - phi))[1]
-        result = newton(
-            hinge.model, State(near.q, hinge.lam(phi), near.refs), NewtonOptions(merit="residual")
-        )
+        result = newton(hinge.model, _interpolated(hinge, solved, phi), NewtonOptions(merit="residual"))
         if not result.converged:
             return None
         state = hinge.model.commit(result.state)
@@ -493,6 +491,19 @@ def _zero_moment_solved(hinge: HingeModel, a: tuple, b: tuple, iterations: int =
         "bracket_deg": 0.0,
         "bracket_energy": 0.0,
     }
+
+
+def _interpolated(hinge: HingeModel, solved: list[tuple[float, State]], phi: float) -> State:
+    """A guess at `phi` [rad]: the unknowns of the solved (φ, state) pairs nearest below and above it,
+    interpolated linearly in φ (the nearest one where `phi` is outside them all)."""
+    below = [p for p in solved if p[0] <= phi]
+    above = [p for p in solved if p[0] >= phi]
+    if not below or not above:
+        near = min(solved, key=lambda p: abs(p[0] - phi))[1]
+        return State(near.q, hinge.lam(phi), near.refs)
+    (p0, s0), (p1, s1) = max(below, key=lambda p: p[0]), min(above, key=lambda p: p[0])
+    w = 0.0 if p1 == p0 else (phi - p0) / (p1 - p0)
+    return State((1 - w) * s0.q + w * s1.q, hinge.lam(phi), s1.refs)
 
 
 def _start_finding(rows: list[dict]) -> list[dict]:
