@@ -85,6 +85,7 @@ def test_magnet_window_of_two_robots(tmp_path):
     assert (out / "magnet_window.png").is_file() and (out / "magnet_window.csv").is_file()
 
 
+@pytest.mark.slow
 def test_magnet_free_prints_the_free_robots_critical_field_and_foot_forces(tmp_path):
     """--free: the robot on the ground, frictionless and with sticking feet, beside the held model: the
     critical fields, foot forces and net moments printed and in summary.json, the table and the figure

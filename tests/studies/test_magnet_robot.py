@@ -15,6 +15,7 @@ from curvefold.mechanics import State
 from curvefold.mechanics.minimize import minimize
 from curvefold.studies.magnet_robot import (
     OFF,
+    _settle,
     build_free_robot,
     free_crawling_bias,
     free_robot_ramp,
@@ -208,3 +209,24 @@ def test_bad_ramp_input_names_the_parameter(sliding):
         free_robot_ramp(robot, steps=1)
     with pytest.raises(ValueError, match="robot"):
         free_robot_ramp("robot")
+
+
+@pytest.mark.parametrize("friction", ["none", "stick"])
+def test_panel_edges_as_contacts_share_the_weight_at_rest(design, friction):
+    """edge_contact: the panel's lateral edges lie on the ground as designed and are contacts too. At rest
+    the weight is shared between the feet and the edge vertices, every contact pushing (N ≥ 0), none of
+    them below the ground, the sum the weight."""
+    robot = build_free_robot(design, "y", 1000.0, MOMENT, friction=friction, edge_contact=True)
+    assert len(robot.edge_vertices) > 4
+    cm = robot.initial
+    state = minimize(cm.model, cm.model.initial_state()).state
+    cm, state = _settle(robot, cm, state, [], "load", False)
+    N, _ = robot.reactions(cm, state)
+    on = np.array([c != OFF for c in cm.contacts])
+    edge_n, edge_gap = robot.edge_reactions(cm, state)
+    feet = N[on]
+    assert np.all(feet >= -1e-9) and np.all(edge_n >= -1e-9) and np.all(edge_gap >= -1e-9)
+    # the reactions are residuals of an equilibrium converged to 1e-9 of the shell's force scale, which
+    # with stuck edge points (held in all three directions) is 1e-5 of the weight
+    assert feet.sum() + edge_n.sum() == pytest.approx(robot.weight, rel=1e-5)
+    assert edge_n.sum() > 0.01 * robot.weight  # the edges do carry part of it

@@ -123,6 +123,7 @@ class _ContactModel:
     model: Model
     bodies: tuple[_FootBody, _FootBody]
     contacts: tuple[str, str]
+    edges: frozenset = frozenset()  # the panel's edge vertices in contact (edge_contact)
 
 
 @dataclass
@@ -139,6 +140,8 @@ class FreeRobot:
         weight: the robot's weight [N] (sheet + tabs + magnets), constant; 0: none.
         weight_forces: (n, 3) the weight as nodal forces on the panel's vertices [N] (the tabs' and
             magnets' on their crease's vertices).
+        edge_vertices: the panel's vertices on the ground as designed (its lateral edges, crease ends
+            excepted) that are unilateral contacts too (`edge_contact`); empty: the feet only.
     """
 
     design: Design
@@ -152,18 +155,21 @@ class FreeRobot:
     field_direction: NDArray[np.float64]
     field_max_mt: float
     weight: float
-    _build: Callable[[tuple[str, str], NDArray[np.float64]], _ContactModel] = field(repr=False)
+    _build: Callable[[tuple[str, str], frozenset, NDArray[np.float64]], _ContactModel] = field(repr=False)
     weight_forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
+    edge_vertices: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     _models: dict = field(default_factory=dict, repr=False)
     _hinge: object = field(default=None, repr=False)
     _tab_points: tuple = field(default=(), repr=False)
 
     # ---------------------------------------------------------------- the contact sets
-    def contact_model(self, contacts: tuple[str, str]) -> _ContactModel:
-        """The model with the feet's supports `contacts` ("stick", "slide" or "off" per foot)."""
-        if contacts not in self._models:
-            self._models[contacts] = self._build(contacts, self.field_max_mt * 1e-3 * self.field_direction)
-        return self._models[contacts]
+    def contact_model(self, contacts: tuple[str, str], edges: frozenset = frozenset()) -> _ContactModel:
+        """The model with the feet's supports `contacts` ("stick", "slide" or "off" per foot) and the
+        panel's edge vertices `edges` in contact."""
+        key = (contacts, frozenset(edges))
+        if key not in self._models:
+            self._models[key] = self._build(contacts, key[1], self.field_max_mt * 1e-3 * self.field_direction)
+        return self._models[key]
 
     def initial_contacts(self) -> tuple[str, str]:
         return (STICK, STICK) if self.friction == "stick" else (STICK, SLIDE)
@@ -188,16 +194,50 @@ class FreeRobot:
 
     @property
     def initial(self) -> _ContactModel:
-        return self.contact_model(self.initial_contacts())
+        return self.contact_model(self.initial_contacts(), frozenset(self.edge_vertices.tolist()))
+
+    def n_candidates(self) -> int:
+        """How many contacts the active set decides: the two feet and the panel's edge vertices."""
+        return 2 + len(self.edge_vertices)
+
+    def switched(self, cm: _ContactModel, k: int) -> _ContactModel:
+        """The contact set with candidate `k` (0, 1: the feet; 2 + i: edge vertex i) changed."""
+        if k < 2:
+            return self.contact_model(self.contacts_after(cm.contacts, k, cm.contacts[k] == OFF), cm.edges)
+        v = int(self.edge_vertices[k - 2])
+        return self.contact_model(cm.contacts, cm.edges ^ {v})
+
+    def in_contact(self, cm: _ContactModel, k: int) -> bool:
+        return cm.contacts[k] != OFF if k < 2 else int(self.edge_vertices[k - 2]) in cm.edges
+
+    def candidate_name(self, k: int) -> str:
+        return ("bottom", "top")[k] if k < 2 else f"panel edge vertex {int(self.edge_vertices[k - 2])}"
+
+    def edge_reactions(
+        self, cm: _ContactModel, state: State
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(N, gap) at each panel edge vertex [N], [mm]: the ground's normal force (0 where lifted) and the
+        height above the ground."""
+        if not len(self.edge_vertices):
+            return np.zeros(0), np.zeros(0)
+        free = self.contact_model((OFF, OFF))
+        r = free.model.evaluate(self.transfer(state, cm, free), hessian=False).residual
+        pos = free.model.reduction.free_pos
+        k = int(np.argmax(np.abs(self.up)))
+        N = np.array([r[pos[3 * v + k]] * np.sign(self.up[k]) for v in self.edge_vertices])
+        on = np.array([int(v) in cm.edges for v in self.edge_vertices])
+        x = cm.model.positions(state)[self.edge_vertices]
+        X = cm.model.shell.rest_positions[self.edge_vertices]
+        return np.where(on, N, 0.0), (x - X) @ self.up
 
     def transfer(self, state: State, source: _ContactModel, target: _ContactModel) -> State:
-        """The same configuration as a state of `target` (a held DOF is put at 0: a foot put down)."""
+        """The same configuration as a state of `target` (a held DOF is put at its rest value, 0 for a
+        foot's: a foot put down), through the full vector of positions and director angles."""
         if source is target:
             return state
         red_s, red_t = source.model.reduction, target.model.reduction
-        nf = len(red_s.free_idx)
         q = np.zeros(red_t.n_q)
-        q[:nf] = state.q[:nf]
+        q[: len(red_t.free_idx)] = (red_s.full(state) - red_t.z_rest)[red_t.free_idx]
         for b in range(2):
             p = source.model.body_dofs(state, source.bodies[b])
             cols = red_t.body_cols[b]
@@ -263,6 +303,7 @@ def build_free_robot(
     weight: bool = True,
     magnet_direction: str | ArrayLike | None = None,
     magnets: Literal["opposite", "top"] = "opposite",
+    edge_contact: bool = False,
 ) -> FreeRobot:
     """The robot of `design` free on the ground, two opposite magnets of |m| = `moment` [A·m²] on its
     handles (the top one along B̂ × â, as :func:`~curvefold.studies.magnets.build_magnet_hinge`), at the
@@ -276,6 +317,9 @@ def build_free_robot(
         magnet_direction: the top magnet's direction (default B̂ × â); magnets: "opposite" (the bottom
             magnet the top one reversed, as designed) or "top" (no bottom magnet: a net moment from the
             start).
+        edge_contact: the panel's lateral edges, which lie on the ground as designed, are unilateral
+            contacts as well, vertex by vertex (frictionless or sticking as the feet); needs a ground
+            normal and foot line along coordinate axes (the reference design's).
     """
     if magnets not in ("opposite", "top"):
         raise ValueError(f"magnets must be 'opposite' or 'top', got {magnets!r}")
@@ -327,8 +371,16 @@ def build_free_robot(
             weights[verts] += w / len(verts)
     total = float(-np.sum(weights @ up))
 
-    def build(contacts: tuple[str, str], field_t: NDArray[np.float64]) -> _ContactModel:
+    def build(contacts: tuple[str, str], edges: frozenset, field_t: NDArray[np.float64]) -> _ContactModel:
         model = Model(shell)
+        if edges:
+            on = np.array(sorted(edges), dtype=np.int64)
+            if friction == "stick":
+                model.fix(on, "xyz")
+            else:
+                model.fix(on, [int(np.argmax(np.abs(up)))])
+                if OFF == contacts[0] == contacts[1]:  # no foot holds the translation along the ground
+                    model.fix(on[:1], [int(np.argmax(np.abs(along)))])
         bodies = []
         for b, (verts, magnet, name) in enumerate(
             ((bottom_v, bottom, "bottom_handle"), (top_v, top, "top_handle"))
@@ -344,8 +396,21 @@ def build_free_robot(
         if weight:
             model.add_constant_nodal_force(np.arange(shell.n_vertices), sheet)
         model.reduction  # noqa: B018  (built now, with the statuses just set)
-        return _ContactModel(model, (bodies[0], bodies[1]), contacts)
+        return _ContactModel(model, (bodies[0], bodies[1]), contacts, edges)
 
+    edge = np.zeros(0, np.int64)
+    if edge_contact:
+        for name, v in (("up", up), ("along", along)):
+            if np.abs(v).max() < 1.0 - 1e-9:
+                raise ValueError(
+                    f"edge_contact needs the ground's {name} direction along a coordinate axis, got "
+                    f"{v.round(6).tolist()}"
+                )
+        height = (X - feet[0]) @ up
+        on_ground = np.flatnonzero(np.abs(height) <= 1e-9 * float(np.ptp(X, axis=0).max()))
+        edge = np.setdiff1d(on_ground, np.concatenate([bottom_v, top_v]))
+        if not len(edge):
+            raise ValueError("edge_contact: no panel vertex lies on the ground as designed")
     tabs = tuple(
         design.surface.to_3d(design.handle_meshes[h.name].vertices) for h in design.handles
     )  # bottom, top
@@ -367,6 +432,7 @@ def build_free_robot(
         _hinge=hinge,
         _tab_points=tabs,
         weight_forces=weights,
+        edge_vertices=edge,
     )
 
 
@@ -398,7 +464,9 @@ class RobotPoint:
             contacts: per foot "stick", "slide" or "off"; energy: elastic + Zeeman + weight [N·mm];
             elastic [N·mm]; net_moment: (3,) [A·m²] in the ground's frame; negative_eigenvalues: of
             the Hessian of the contact set's model; branch: fold state; direction: "load" or "unload";
-            clearance: the lowest height above the ground of the panel and of each handle tab [mm].
+            clearance: the lowest height above the ground of the panel and of each handle tab [mm];
+            edges, edge_normal: with `edge_contact`, the panel's edge vertices in contact and the sum of
+            their normal forces [N].
     """
 
     field_mt: float
@@ -416,6 +484,8 @@ class RobotPoint:
     direction: str
     clearance: dict[str, float]
     state: State = field(repr=False)
+    edges: frozenset = frozenset()
+    edge_normal: float = 0.0
 
     def row(self) -> dict:
         """The point as a table row (mT, deg, N, mm, A·m²)."""
@@ -444,6 +514,8 @@ class RobotPoint:
             "clearance_panel": self.clearance["panel"],
             "clearance_bottom_handle": self.clearance["bottom_handle"],
             "clearance_top_handle": self.clearance["top_handle"],
+            "edge_vertices_in_contact": len(self.edges),
+            "N_edges": self.edge_normal,
         }
 
 
@@ -530,6 +602,8 @@ class FreeRobotRamp:
                 "net_moment": p.net_moment.tolist(),
                 "net_moment_strength": float(np.linalg.norm(p.net_moment)),
                 "clearance_mm": p.clearance,
+                "edge_vertices_in_contact": len(p.edges),
+                "edge_normal_N": p.edge_normal,
             }
 
         at_critical = None
@@ -603,31 +677,49 @@ def _point(robot: FreeRobot, cm: _ContactModel, state: State, n_neg: int, direct
         direction,
         robot.clearance(cm, state),
         state,
+        cm.edges,
+        float(robot.edge_reactions(cm, state)[0].sum()),
     )
 
 
-def _violation(robot: FreeRobot, cm: _ContactModel, state: State, tol: float) -> tuple[int, float] | None:
-    """The foot (index, measure < 0) whose contact the state violates most: a foot in contact pulled
-    (N < −tol [N]) or a lifted one below the ground (gap < −tol·1e-3 [mm]); None if none."""
+def _measures(robot: FreeRobot, cm: _ContactModel, state: State) -> NDArray[np.float64]:
+    """Per contact candidate (the feet, then the edge vertices): its normal force [N] where in contact,
+    its gap [mm] where not; negative: the contact is violated."""
     N, _ = robot.reactions(cm, state)
     gap = robot.dofs(cm, state)[:, 1]
-    worst = None
-    for b in range(2):
-        value = N[b] if cm.contacts[b] != OFF else gap[b]
-        bound = tol if cm.contacts[b] != OFF else 1e-3 * tol
-        if value < -bound and (worst is None or value < worst[1]):
-            worst = (b, float(value))
-    return worst
+    feet = [N[b] if cm.contacts[b] != OFF else gap[b] for b in range(2)]
+    en, egap = robot.edge_reactions(cm, state)
+    on = np.array([int(v) in cm.edges for v in robot.edge_vertices], dtype=bool)
+    return np.concatenate([feet, np.where(on, en, egap)])
 
 
-def _measure(robot: FreeRobot, cm: _ContactModel, state: State, foot: int) -> float:
-    if cm.contacts[foot] != OFF:
-        return float(robot.reactions(cm, state)[0][foot])
-    return float(robot.dofs(cm, state)[foot, 1])
+def _violations(robot: FreeRobot, cm: _ContactModel, state: State) -> list[tuple[int, float]]:
+    """The contact candidates (index, measure < 0) the state violates: one in contact pulled
+    (N < −:func:`_force_tol`) or a lifted one below the ground (gap < −:func:`_gap_tol`)."""
+    out = []
+    for k, value in enumerate(_measures(robot, cm, state)):
+        bound = _force_tol(robot) if robot.in_contact(cm, k) else _gap_tol(robot)
+        if value < -bound:
+            out.append((k, float(value)))
+    return out
 
 
-def _switch(robot: FreeRobot, cm: _ContactModel, foot: int) -> _ContactModel:
-    return robot.contact_model(robot.contacts_after(cm.contacts, foot, cm.contacts[foot] == OFF))
+def _violation(robot: FreeRobot, cm: _ContactModel, state: State, tol: float) -> tuple[int, float] | None:
+    """The most violated contact candidate (:func:`_violations`; a pulled one before one below the
+    ground), or None."""
+    bad = _violations(robot, cm, state)
+    if not bad:
+        return None
+    pulled = [b for b in bad if robot.in_contact(cm, b[0])]
+    return min(pulled or bad, key=lambda b: b[1])
+
+
+def _measure(robot: FreeRobot, cm: _ContactModel, state: State, k: int) -> float:
+    return float(_measures(robot, cm, state)[k])
+
+
+def _switch(robot: FreeRobot, cm: _ContactModel, k: int) -> _ContactModel:
+    return robot.switched(cm, k)
 
 
 def _force_tol(robot: FreeRobot) -> float:
@@ -635,39 +727,58 @@ def _force_tol(robot: FreeRobot) -> float:
     return 1e-6 * (robot.weight if robot.weight > 0 else 1e-3)
 
 
+def _gap_tol(robot: FreeRobot) -> float:
+    """Gaps above −this [mm] count as touching: 1e-9 of the robot's size."""
+    return 1e-9 * float(np.ptp(robot.feet, axis=0).max() + robot.design.handle_width)
+
+
 def _settle(
     robot: FreeRobot, cm: _ContactModel, state: State, events: list, direction: str, at_snap: bool
 ) -> tuple[_ContactModel, State]:
-    """Change the contact set at fixed field until no foot is pulled and none is below the ground,
-    minimising the energy after each change. Raises RampFailed where no contact set of the two feet
-    holds the robot (it cycles, or no minimum is found)."""
-    seen = {cm.contacts}
-    for _ in range(6):
-        worst = _violation(robot, cm, state, _force_tol(robot))
-        if worst is None:
+    """Change the contact set at fixed field until no contact is pulled and no lifted point is below the
+    ground, minimising the energy after each change: every violated contact switched at once, or, once
+    that has led back to a set already tried, the most violated one alone. Raises RampFailed where no
+    set of the modelled contacts holds the robot (it cycles, or no minimum is found)."""
+    seen = {(cm.contacts, cm.edges)}
+    single = False
+    limit = 4 + 2 * robot.n_candidates()
+    for _ in range(limit):
+        bad = _violations(robot, cm, state)
+        if not bad:
             return cm, state
-        foot = worst[0]
-        new = _switch(robot, cm, foot)
-        kind = "touch-down" if cm.contacts[foot] == OFF else "lift-off"
-        events.append(
-            ContactEvent(state.lam * robot.field_max_mt, ("bottom", "top")[foot], kind, direction, at_snap)
-        )
-        if new.contacts in seen:
+        if single:
+            pulled = [b for b in bad if robot.in_contact(cm, b[0])]
+            bad = [min(pulled or bad, key=lambda b: b[1])]
+        new = cm
+        for k, _ in bad:
+            new = robot.switched(new, k)
+        if (new.contacts, new.edges) in seen:
+            if not single:
+                single = True
+                continue
             raise RampFailed(
-                f"at B = {state.lam * robot.field_max_mt:.5g} mT no contact set of the two feet holds the "
-                f"robot (it cycles through {sorted(seen)}): another part of it would have to touch the "
+                f"at B = {state.lam * robot.field_max_mt:.5g} mT no set of the modelled contacts holds the "
+                f"robot (it cycles through {len(seen)} sets): another part of it would have to touch the "
                 "ground, which the model does not include"
             )
-        seen.add(new.contacts)
+        for k, _ in bad:
+            kind = "lift-off" if robot.in_contact(cm, k) else "touch-down"
+            events.append(
+                ContactEvent(
+                    state.lam * robot.field_max_mt, robot.candidate_name(k), kind, direction, at_snap
+                )
+            )
+        seen.add((new.contacts, new.edges))
         try:
             state = minimize(new.model, robot.transfer(state, cm, new)).state
         except MinimizationDidNotConverge as err:
+            names = ", ".join(robot.candidate_name(k) for k, _ in bad)
             raise RampFailed(
-                f"with the {('bottom', 'top')[foot]} foot's contact changed ({kind}) at B = "
-                f"{state.lam * robot.field_max_mt:.5g} mT no equilibrium was found ({err})"
+                f"with the contact of {names} changed at B = {state.lam * robot.field_max_mt:.5g} mT no "
+                f"equilibrium was found ({err})"
             ) from None
         cm = new
-    raise RampFailed("the contact set did not settle in 6 changes")
+    raise RampFailed(f"the contact set did not settle in {limit} changes")
 
 
 def _locate_event(
@@ -731,10 +842,22 @@ def free_robot_ramp(
     tol = 1e-3 * bmax if field_tol_mt is None else _positive(field_tol_mt, "field_tol_mt", "mT")
     ramp = FreeRobotRamp([], [], [], bmax, robot.friction, robot.weight)
 
+    stuck = [None, 0]  # the field of the last points and how many in a row were recorded there
+
     def record(p: RobotPoint) -> RobotPoint:
         ramp.points.append(p)
         if on_point:
             on_point(p)
+        if stuck[0] is not None and abs(p.field_mt - stuck[0]) <= 1e-9 * bmax:  # no progress
+            stuck[1] += 1
+            if stuck[1] > 2 * robot.n_candidates() + 4:
+                raise _StoppedError(
+                    f"at B = {p.field_mt:.5g} mT the contact set chatters ({stuck[1]} changes without the "
+                    "field moving): the contact front moves from point to point of the mesh faster than "
+                    "the continuation can follow"
+                )
+        else:
+            stuck[:] = [p.field_mt, 0]
         return p
 
     cm = robot.initial
@@ -763,7 +886,7 @@ def free_robot_ramp(
         cm, landed_state = _settle(robot, cm, landed_state, ramp.events, direction, True)
         landed = _point(robot, cm, landed_state, 0, direction)
         moved = np.abs(landed.psi - marginal.psi).max() > math.radians(0.5)
-        if moved or landed.contacts != marginal.contacts:
+        if moved or landed.contacts != marginal.contacts or landed.edges != marginal.edges:
             ramp.snaps.append(
                 {
                     "field_mT": marginal.field_mt,
@@ -853,9 +976,9 @@ def free_robot_ramp(
                         at = _locate_event(robot, cm, before, after, foot)
                         record(_point(robot, cm, at, 0, direction))
                         # at the located crossing the state is an equilibrium of both contact sets: switch
-                        kind = "touch-down" if cm.contacts[foot] == OFF else "lift-off"
+                        kind = "lift-off" if robot.in_contact(cm, foot) else "touch-down"
                         ramp.events.append(
-                            ContactEvent(at.lam * bmax, ("bottom", "top")[foot], kind, direction, False)
+                            ContactEvent(at.lam * bmax, robot.candidate_name(foot), kind, direction, False)
                         )
                         new = _switch(robot, cm, foot)
                         at, cm = robot.transfer(at, cm, new), new
@@ -930,12 +1053,12 @@ def free_crawling_bias(robot: FreeRobot, point: RobotPoint, field_mt: float = 1.
     the feet, ΔN_top = −τ·(ê × n̂)/d = −ΔN_bottom (the held model's
     :func:`~curvefold.studies.magnets.crawling_bias`, here with the free robot's net moment and feet)."""
     b = _positive(field_mt, "field_mt", "mT")
-    cm = robot.contact_model(point.contacts)
+    cm = robot.contact_model(point.contacts, point.edges)
     base = point.field_mt * robot.field_direction + b * robot.along  # [mT]
     total = float(np.linalg.norm(base))
     # the same robot in the new field: its models built anew, with the new couples
     sibling = dataclasses.replace(robot, field_direction=base / total, field_max_mt=total, _models={})
-    scm = sibling.contact_model(point.contacts)
+    scm = sibling.contact_model(point.contacts, point.edges)
     start = State(point.state.q.copy(), 1.0, point.state.refs)
     res = newton(scm.model, start, NewtonOptions(merit="residual"))
     if not res.converged:
