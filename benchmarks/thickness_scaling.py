@@ -25,10 +25,18 @@ from _common import ROOT, markdown_table, save_figure, write_section
 
 DOCS = ROOT / "docs" / "sweeps.md"
 THICKNESSES = (0.1, 0.12, 0.15, 0.18, 0.25, 0.35, 0.5, 0.7, 1.0)
-CHECK_THICKNESSES = (0.1, 0.5)
+# the check follows the states 0.5 → 0.25 → 0.1 mm (a jump straight to 0.1 mm sent the folded state's
+# fixed-φ minimiser on a walk of minutes)
+CHECK_THICKNESSES = (0.1, 0.25, 0.5)
 # the fits: the whole decade and its thin, middle and thick parts (the log–log lines are curved)
 RANGES = ((0.1, 1.0), (0.1, 0.25), (0.25, 0.5), (0.5, 1.0))
-QUANTITIES = (("stretching", "U_S"), ("bending", "U_B"), ("energy", "E"), ("band_width_mm", "w"))
+QUANTITIES = (
+    ("stretching", "U_S"),
+    ("bending", "U_B"),
+    ("energy", "E"),
+    ("band_width_mm", "w"),
+    ("band_core_width_mm", "w½"),
+)
 
 
 def _study(mesh: float, thicknesses, label: str):
@@ -79,6 +87,7 @@ def main() -> None:
                     _fmt(s.bending),
                     f"{s.stretching / s.energy:.3f}",
                     _fmt(s.band_width_mm, 3),
+                    _fmt(s.band_core_width_mm, 3),
                     _fmt(s.stiffness),
                     _folds(s),
                     s.branch,
@@ -100,7 +109,9 @@ def main() -> None:
         "previous t (`curvefold.studies.thickness`): released "
         "where M = 0 (Newton on M(φ), each φ solved at fixed φ) and checked stable with φ free (no negative "
         "eigenvalue at fixed φ, dM/dφ > 0). U_S: stretching, U_B: bending, w: the pseudocrease band's width "
-        "(`pseudocrease_band`: twice the bending-weighted RMS distance from the band's plane), folds: the "
+        "(`pseudocrease_band`: twice the bending-weighted RMS distance from the band's plane, faces more "
+        "than two elements from the creases), w½: the width of the slab about that plane holding half "
+        "of that bending energy, folds: the "
         "top / bottom crease's mean fold over its stretch-free fold. "
         f"{study.wall_time_s:.0f} s on this machine.\n\n"
         + markdown_table(
@@ -113,6 +124,7 @@ def main() -> None:
                 "U_B",
                 "U_S/E",
                 "w [mm]",
+                "w½ [mm]",
                 "dM/dφ",
                 "folds",
                 "branch",
@@ -149,7 +161,7 @@ def main() -> None:
                 if s.thickness not in CHECK_THICKNESSES:
                     continue
                 if c is None:
-                    crows.append([name, f"{s.thickness:g}", "not followed on the finer mesh", "", "", "", ""])
+                    crows.append([name, f"{s.thickness:g}", "not followed on the finer mesh", *[""] * 5])
                     continue
 
                 def rel(key, s=s, c=c):
@@ -165,15 +177,19 @@ def main() -> None:
                         f"{_fmt(s.stretching)} / {_fmt(c.stretching)} ({rel('stretching')})",
                         f"{_fmt(s.bending)} / {_fmt(c.bending)} ({rel('bending')})",
                         f"{_fmt(s.band_width_mm, 3)} / {_fmt(c.band_width_mm, 3)} ({rel('band_width_mm')})",
+                        f"{_fmt(s.band_core_width_mm, 3)} / {_fmt(c.band_core_width_mm, 3)} "
+                        f"({rel('band_core_width_mm')})",
                     ]
                 )
         clost = [why for f in check.states.values() for why in f.lost]
         text += (
             f"Mesh check: the same states on a {check.mesh_size:g} mm mesh ({check.unknowns} unknowns), "
-            "found at 0.5 mm and followed to 0.1 mm ("
+            "found at 0.5 mm and followed to 0.25 and 0.1 mm ("
             f"{check.wall_time_s:.0f} s); each cell {study.mesh_size:g} mm / {check.mesh_size:g} mm "
             f"(the {study.mesh_size:g} mm value's difference from the finer one):\n\n"
-            + markdown_table(["state", "t [mm]", "φ* [deg]", "E [N·mm]", "U_S", "U_B", "w [mm]"], crows)
+            + markdown_table(
+                ["state", "t [mm]", "φ* [deg]", "E [N·mm]", "U_S", "U_B", "w [mm]", "w½ [mm]"], crows
+            )
             + "\n\n"
             + ("Lost on the finer mesh: " + "; ".join(clost) + ".\n\n" if clost else "")
         )
@@ -191,7 +207,14 @@ def main() -> None:
         axes[0].loglog(t, followed.values("stretching")[1], m + "-", label=name)
         axes[1].loglog(t, followed.values("bending")[1], m + "-", label=name)
         if name != "folded":
-            axes[2].loglog(t, followed.values("band_width_mm")[1], m + "-", label=name)
+            line = axes[2].loglog(t, followed.values("band_width_mm")[1], m + "-", label=f"{name}: w")
+            axes[2].loglog(
+                t,
+                followed.values("band_core_width_mm")[1],
+                m + "--",
+                color=line[0].get_color(),
+                label=f"{name}: w½",
+            )
         axes[3].semilogx(t, followed.values("phi_deg")[1], m + "-", label=name)
         if check is not None and name in check.states:
             c = check.states[name]
@@ -200,16 +223,20 @@ def main() -> None:
             axes[1].loglog(ct, c.values("bending")[1], m, mfc="none", color="k")
             if name != "folded":
                 axes[2].loglog(ct, c.values("band_width_mm")[1], m, mfc="none", color="k")
+                axes[2].loglog(ct, c.values("band_core_width_mm")[1], m, mfc="none", color="k")
             axes[3].semilogx(ct, c.values("phi_deg")[1], m, mfc="none", color="k")
     tt = np.array([min(THICKNESSES), max(THICKNESSES)])
     for ax, key, p, ref in ((axes[0], "stretching", 1, "∝ t"), (axes[1], "bending", 3, "∝ t³")):
         top = study.states["B"].values(key)[1][-1] if "B" in study.states else 1.0
         ax.loglog(tt, top * (tt / tt[-1]) ** p, "k--", lw=0.8, label=ref)
         ax.loglog(tt, top * (tt / tt[-1]) ** 2.5, "k:", lw=0.8, label="∝ t^2.5")
-    labels = ("U_S [N·mm]", "U_B [N·mm]", "band width w [mm]", "φ* [deg]")
+    labels = ("U_S [N·mm]", "U_B [N·mm]", "band width [mm]", "φ* [deg]")
     for ax, label in zip(axes, labels, strict=True):
         ax.set_xlabel("t [mm]"), ax.set_ylabel(label), ax.grid(alpha=0.3, which="both")
-    axes[0].legend(fontsize=7), axes[1].legend(fontsize=7), axes[3].legend(fontsize=7)
+    w0 = study.states["B"].values("band_core_width_mm")[1][-1] if "B" in study.states else 1.0
+    axes[2].loglog(tt, w0 * (tt / tt[-1]) ** 0.5, "k:", lw=0.8, label="∝ √t")
+    for ax in axes:
+        ax.legend(fontsize=7)
     if check is not None:
         axes[2].set_title(f"filled: {study.mesh_size:g} mm mesh, open: {check.mesh_size:g} mm", fontsize=8)
     fig.tight_layout()

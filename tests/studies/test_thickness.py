@@ -50,6 +50,11 @@ def test_the_started_states_are_b_and_both_folded_and_stable(state_b, folded):
     both creases folded (φ* near 100°); both released with M = 0 and stable with φ free."""
     assert state_b.branch == "1" and 75.0 < state_b.phi_deg < 90.0
     assert folded.branch == "2" and 95.0 < folded.phi_deg < 105.0
+    # half of the band's bending energy within the core: by Markov's inequality its half-width is at
+    # most √2 times the RMS distance (the band width is twice the RMS)
+    assert 0.0 < state_b.band_core_width_mm <= math.sqrt(2.0) * state_b.band_width_mm
+    assert folded.band_width_mm is None and folded.band_core_width_mm is None
+    assert "state" not in state_b.record() and state_b.record()["phi_deg"] == state_b.phi_deg
     for s in (state_b, folded):
         assert s.stable
         # M = 0: the remaining Newton step in φ is below the solver's 1e-6° tolerance

@@ -40,8 +40,9 @@ def pseudocrease_band(hinge: HingeModel, state: State, folded: str, fraction: fl
     Returns:
         band inclination [deg], plane-fit RMS [mm], share of bending energy in the band, the band's width
         (twice the bending-energy-weighted RMS distance from its plane of the faces away from the creases)
-        [mm], the model's inclination, and the max and RMS distance between simulated and modelled panels
-        [mm].
+        [mm] and its core width (twice the distance from the plane within which half of that bending
+        energy lies) [mm], the model's inclination, and the max and RMS distance between simulated and
+        modelled panels [mm].
     """
     design, model = hinge.design, hinge.model
     faces = model.shell.faces
@@ -66,6 +67,10 @@ def pseudocrease_band(hinge: HingeModel, state: State, folded: str, fraction: fl
     off_plane = (design.surface.to_3d(centres_flat[candidates]) - origin) @ normal
     total = float(weights.sum())
     width = 2.0 * math.sqrt(float(weights @ off_plane**2) / total) if total > 0 else 0.0
+    # core width: the slab about the plane that holds half of that energy (the RMS is set by the tails)
+    order = np.argsort(np.abs(off_plane))
+    half = np.searchsorted(np.cumsum(weights[order]), 0.5 * total) if total > 0 else 0
+    core = 2.0 * float(np.abs(off_plane[order][min(half, len(order) - 1)])) if total > 0 else 0.0
     predicted = pseudocrease_state(design.surface, design.lower, design.upper, folded, flat)
     distance = np.linalg.norm(predicted.panel_points - positions, axis=1)
     return {
@@ -75,6 +80,7 @@ def pseudocrease_band(hinge: HingeModel, state: State, folded: str, fraction: fl
         "band_plane_rms_mm": float(singular[2] / math.sqrt(count)),
         "band_share_of_bending": float(bending[band].sum() / bending.sum()),
         "band_width_mm": width,
+        "band_core_width_mm": core,
         "model_inclination_deg": inclination_deg(predicted.plane.normal),
         "model_handle_rotation_deg": math.degrees(
             signed_rotation_angle(predicted.handle_pose, design.hinge_axis[1])

@@ -61,8 +61,6 @@ STATE_NAMES = ("A", "B", "folded")
 # the one-crease branches and the crease each has folded (the pseudocrease band is measured there; the
 # same mapping as the run's)
 _FOLDED_CREASE = {"1": "upper", "1'": "lower"}
-# the both-creases-folded branch
-_BOTH_FOLDED = "2"
 
 
 class ReleasedStateNotFound(RuntimeError):  # noqa: N818  (the name says what happened)
@@ -89,9 +87,11 @@ class ThicknessState:
         folds_deg: mean fold [deg] at each crease, by crease name.
         fold_fractions: each crease's fold over its stretch-free fold.
         branch: fold-state label ("0", "1", "1'", "2").
-        band_width_mm: width of the pseudocrease band [mm]
-            (:func:`curvefold.studies.pseudocrease_analysis.pseudocrease_band`; None off the one-crease
-            branches).
+        band_width_mm: width of the pseudocrease band [mm]: twice the bending-weighted RMS distance
+            from its plane (:func:`curvefold.studies.pseudocrease_analysis.pseudocrease_band`; None off
+            the one-crease branches).
+        band_core_width_mm: the width of the slab about the band's plane that holds half of that
+            bending energy [mm] (less sensitive to the bending spread over the rest of the panel).
         state: the solved state of the model it was solved on.
     """
 
@@ -108,6 +108,7 @@ class ThicknessState:
     fold_fractions: dict[str, float]
     branch: str
     band_width_mm: float | None
+    band_core_width_mm: float | None
     state: State = field(repr=False, compare=False)
 
     @property
@@ -117,7 +118,7 @@ class ThicknessState:
 
     def record(self) -> dict:
         """The values as plain data (no state), for tables and JSON."""
-        return {k: v for k, v in dataclasses.asdict(self).items() if k != "state"}
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "state"}
 
 
 def with_thickness(design: Design, thickness: float) -> Design:
@@ -204,6 +205,10 @@ def released_state(
     )
 
 
+# the fixed-φ minimiser's iteration budget in a release (the default, 300, takes minutes on a 0.7 mm mesh)
+MINIMIZE_ITERATIONS = 60
+
+
 def _solve_at(model, guess: State, options: NewtonOptions) -> State | None:
     """The stable equilibrium at the guess's λ: Newton from it where that converges to a point stable at
     fixed φ, else the energy minimiser from the same guess (as
@@ -214,7 +219,9 @@ def _solve_at(model, guess: State, options: NewtonOptions) -> State | None:
     if result.converged and result.factorization is not None and result.factorization.inertia.negative == 0:
         return model.commit(result.state)
     try:
-        return minimize(model, guess).state
+        # from a nearby guess the minimiser lands within ~10 iterations; one that does not is better
+        # given up early (the step in t is then halved) than run for minutes on a fine mesh
+        return minimize(model, guess, max_iter=MINIMIZE_ITERATIONS).state
     except MinimizationDidNotConverge:
         return None
 
@@ -238,9 +245,7 @@ def measure_state(
     folds = hinge.fold_angles(state)
     stretch_free = hinge.stretch_free_folds()
     branch = labeller(hinge, fold_fraction)(folds)
-    width = None
-    if branch in _FOLDED_CREASE:
-        width = float(pseudocrease_band(hinge, state, _FOLDED_CREASE[branch])["band_width_mm"])
+    band = pseudocrease_band(hinge, state, _FOLDED_CREASE[branch]) if branch in _FOLDED_CREASE else None
     return ThicknessState(
         name=name,
         thickness=float(hinge.design.thickness),
@@ -254,7 +259,8 @@ def measure_state(
         folds_deg={k: math.degrees(v) for k, v in folds.items()},
         fold_fractions={k: folds[k] / stretch_free[k] for k in folds},
         branch=branch,
-        band_width_mm=width,
+        band_width_mm=None if band is None else float(band["band_width_mm"]),
+        band_core_width_mm=None if band is None else float(band["band_core_width_mm"]),
         state=state,
     )
 
