@@ -28,12 +28,19 @@ force T: an infinite friction coefficient, the demand |T|/N is reported); withou
 resists or excites (the field exerts no net force, the weight none along the ground), is held at the
 first foot in contact: its T is that support's reaction and must come out zero (it is reported). A foot
 whose N would become tensile is released (gap free, N = 0); a released foot whose gap would become
-negative is put back. Each contact set is a model of its own (the held DOFs are eliminated, as every
-support of :mod:`curvefold.mechanics` is: no multipliers, the reduced Hessian's inertia is the stability
-verdict); the reactions are the residual of the model with both feet free at the same configuration:
+negative is put back. With ``edge_contact`` the panel's vertices on its lateral edges (on the ground as
+designed) are contacts as well, each its held normal component (all three with sticking), released and
+put back alike (experimental: as the contact front runs along the mesh's edge vertices the active set
+can chatter, and the ramp then stops, saying so). Each contact set is a model of its own (the held
+DOFs are eliminated, as every support of :mod:`curvefold.mechanics` is: no multipliers, the reduced
+Hessian's inertia is the stability verdict), states carried from one to another through the full vector
+of positions and director angles;
+the reactions are the residual of the model with every contact free at the same configuration:
 N = ∂Π/∂u2, T = ∂Π/∂u1 (the held foot's equilibrium ∂Π/∂u = R). Along the ramp a change of sign of N
 (or of a gap) between two path points is located by regula falsi in λ and the ramp goes on from there
-in the new set.
+in the new set; at a snap, the landing is settled by switching every violated contact at once (the most
+violated alone where that leads back to a set already tried). A robot that finds no equilibrium on the
+contacts it has (it tips over) ends the ramp with the reason (:attr:`FreeRobotRamp.stopped`).
 
 **Rigid modes and the weight.** The handles' plane motion removes the three rigid motions out of the
 plane (the held model makes the same restriction); the three plane ones (two translations, the rotation
@@ -437,9 +444,9 @@ def build_free_robot(
 
 
 def hessian_nullity(robot: FreeRobot, cm: _ContactModel, state: State, k: int = 4) -> dict:
-    """The stability verdict of a contact set at a state: the inertia of the reduced Hessian (zero: its
-    nullity, the zero-energy modes the supports leave) and its `k` smallest eigenvalues [N/mm-ish, mixed
-    units of the unknowns]."""
+    """The stability verdict of a contact set at a state: the inertia of the reduced Hessian ("zero": its
+    nullity, the zero-energy modes the supports leave) and its `k` smallest eigenvalues (in the mixed
+    units of the unknowns: N/mm for positions, N·mm for angles)."""
     H = cm.model.evaluate(state, hessian=True).hessian
     inertia = factorize(H).inertia
     values, _ = smallest_eigenpairs(H, k=k)
