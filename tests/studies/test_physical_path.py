@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from curvefold.designs.presets import reference
-from curvefold.mechanics import State, factorize
+from curvefold.mechanics import State, factorize, smallest_eigenpairs
 from curvefold.mechanics.minimize import minimize
-from curvefold.studies.branch_names import FOLDED_FRACTION
+from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
 from curvefold.studies.hinge import build_hinge_model
-from curvefold.studies.physical_path import physical_path
+from curvefold.studies.physical_path import STALLED_EIGENVALUE_RATIO, _snap_where_stalled, physical_path
 
 
 @pytest.fixture(scope="module")
@@ -112,3 +113,32 @@ def test_a_stable_state_is_solved_where_the_moment_vanishes(hinge):
     assert hinge.model.energy(state) == pytest.approx(solved["energy"], rel=1e-9)
     for other in (a, b):
         assert solved["energy"] < hinge.model.energy(other[2])
+
+
+def test_where_the_continuation_stalls_at_a_limit_point_the_shell_snaps_along_the_vanishing_mode(
+    hinge, loading_path
+):
+    """The step taken when the continuation cannot round a limit point (`_snap_where_stalled`): at the
+    last stable point before the first snap, where the lowest eigenvalue has fallen far below the next,
+    the shell released along that mode lands where the located snap landed (the same branch and, 0.02°
+    earlier, the same energy); at a point where the lowest mode is not vanishing (1° on branch 0) the
+    release comes back to where it was and no snap is made of it."""
+    biggest = max(loading_path.jumps, key=lambda j: j.released)
+    critical = [p for p in loading_path.points if p.phi == biggest.phi_from][-1]
+    landing = next(p for p in loading_path.points if p.phi == biggest.phi_to)
+    label = labeller(hinge, FOLDED_FRACTION)
+    lam_target = hinge.lam(math.radians(18.0))
+    # the stable equilibrium 0.02° before the located limit point: where the steps would shrink to nothing
+    near = State(critical.state.q, hinge.lam(biggest.phi_from - math.radians(0.02)), critical.state.refs)
+    relaxed = minimize(hinge.model, near).state
+    before = dataclasses.replace(critical, state=relaxed, phi=hinge.phi(relaxed))
+    values, _ = smallest_eigenpairs(hinge.model.evaluate(before.state, hessian=True).hessian, k=2)
+    assert 0.0 <= values[0] < STALLED_EIGENVALUE_RATIO * values[1]
+    landed = _snap_where_stalled(hinge, before, 1.0, 0.05, lam_target, "load", label)
+    assert landed is not None
+    assert landed.branch == landing.branch
+    assert landed.energy == pytest.approx(landing.energy, rel=1e-3)
+    # released 0.05° on from where it stalled, 0.02° before the located snap's release angle
+    assert landed.phi == pytest.approx(before.phi + math.radians(0.05), abs=1e-9)
+    early = next(p for p in loading_path.points if p.phi >= math.radians(1.0))
+    assert _snap_where_stalled(hinge, early, 1.0, 0.05, lam_target, "load", label) is None
