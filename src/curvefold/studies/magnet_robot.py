@@ -84,7 +84,7 @@ from curvefold.mechanics.loads import area_load_forces
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.mechanics.rigid_body import FIXED, FREE
 from curvefold.studies.branch_names import labeller
-from curvefold.studies.hinge import Supports, build_hinge_model, crease_vertices, panel_shell
+from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model, crease_vertices, panel_shell
 from curvefold.studies.magnets import (
     NMM_PER_AM2_T,
     Magnet,
@@ -166,7 +166,7 @@ class FreeRobot:
     weight_forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     edge_vertices: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     _models: dict = field(default_factory=dict, repr=False)
-    _hinge: object = field(default=None, repr=False)
+    _hinge: HingeModel | None = field(default=None, repr=False)  # the held hinge: fold measures, labels
     _tab_points: tuple = field(default=(), repr=False)
 
     # ---------------------------------------------------------------- the contact sets
