@@ -152,6 +152,7 @@ def test_field_along_the_magnets_actuates_nothing(design):
     assert along < 1e-12 * torque
 
 
+@pytest.mark.slow  # 13-23 s: most of it the tipped robot's vain search for a resting state
 def test_a_foot_lifts_off_where_the_statics_says_it_must(design):
     """One magnet, standing up, in a field along the ground: the torque 1000·|m|·B shifts load from the
     bottom foot to the top one by 1000·|m|·B/d; the bottom foot lifts off when that reaches its share of
