@@ -22,7 +22,8 @@ handles, each by about φ/2, so its magnets' angles to the field change half as 
 cos(φ/2) instead of cos φ for magnets perpendicular to the field, and the critical field of the free robot
 differs from the held one by (cos(φ_c/2) − cos φ_c)/cos φ_c at the snap angle φ_c, which
 :class:`FieldRamp` reports (``free_robot_factor``), and the free robot's own critical field computed from
-the held robot's equilibria (``free_robot_field_mt``).
+the held robot's equilibria (``free_robot_field_mt``). :mod:`curvefold.studies.magnet_robot` solves the
+robot free on the ground itself (both handles free, the feet unilateral supports) and confirms it.
 
 :func:`field_ramp` ramps the field by arclength continuation in λ until the limit point (the critical
 field), follows the snap to the state it lands on (as :mod:`curvefold.studies.physical_path` does),
