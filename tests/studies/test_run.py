@@ -153,3 +153,23 @@ def test_the_run_mesh_follows_the_size_of_the_preset():
     assert sizes[1] == pytest.approx(sizes[0], rel=0.1)
     assert RunOptions(design={"g": 4.0}).resolved().design["mesh_size"] == RUN_MESH_MM
     assert RunOptions(preset="bench", design={"mesh_size": 50.0}).resolved().design["mesh_size"] == 50.0
+
+
+def test_a_design_the_pseudocrease_model_does_not_cut_is_seeded_without_it():
+    """The long hinge has no plane through its crease ends that cuts the panel, so its sharp-pseudocrease
+    models cannot be built; the catalogue is seeded from the path and the folded state alone (the run
+    stopped there with the geometry's error)."""
+    from curvefold.designs.presets import long_hinge
+    from curvefold.geometry.creases import InvalidCreaseError
+    from curvefold.studies.hinge import build_hinge_model
+    from curvefold.studies.physical_path import physical_path
+    from curvefold.studies.run import _seeds
+
+    design = long_hinge(n_arcs=2, mesh_size=6.0)
+    with pytest.raises(InvalidCreaseError):
+        build_hinge_model(design, 110.0, start="pseudocrease-upper")
+    hinge = build_hinge_model(design, 110.0)
+    path = physical_path(hinge, [1.0])
+    seeds = _seeds(hinge, path, RunOptions(preset="long-hinge"))
+    assert seeds[0].origin == "start of the physical path"
+    assert not any("pseudocrease" in s.origin for s in seeds)

@@ -52,6 +52,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from curvefold import __version__
 from curvefold.designs.design import Design
 from curvefold.designs.presets import PRESETS
+from curvefold.geometry.creases import InvalidCreaseError
 from curvefold.io.meshes import write_surface_mesh
 from curvefold.mechanics import NewtonOptions, State, factorize, newton
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
@@ -856,9 +857,11 @@ def _seeds(hinge: HingeModel, path: PhysicalPath, options: RunOptions) -> list[S
         ("pseudocrease-upper", "pseudocrease model (upper crease folded), relaxed"),
         ("pseudocrease-lower", "pseudocrease model (lower crease folded), relaxed"),
     ):
-        other = build_hinge_model(hinge.design, options.phi_max_deg, options.supports(), start)
         try:
+            other = build_hinge_model(hinge.design, options.phi_max_deg, options.supports(), start)
             relaxed = minimize(other.model, other.model.initial_state()).state
+        except InvalidCreaseError:
+            continue  # the geometric model does not apply to this design (no plane cuts its panel)
         except MinimizationDidNotConverge:
             continue  # this design has no such state near the geometric model
         seeds.append(Seed(hinge.transfer(other, relaxed), origin))
