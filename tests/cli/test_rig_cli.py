@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 
 import pytest
 from typer.testing import CliRunner
@@ -41,6 +42,25 @@ def test_rig_writes_its_results_folder(short_run):
     assert max(float(r["force_N"]) for r in rows) == pytest.approx(summary["peak_force_N"])
     manifest = json.loads((out / "manifest.json").read_text())
     assert set(RIG_OUTPUTS) <= set(manifest["files"])
+
+
+def test_a_rerun_resumes_from_the_checkpoint_and_says_so(short_run, tmp_path):
+    """The same command into a finished run's folder reads its points back instead of solving again,
+    says what it recovered, and reports the same test; other options into it exit 2, naming why."""
+    out, _ = short_run
+    summary = json.loads((out / "summary.json").read_text())
+    again = tmp_path / "again"
+    shutil.copytree(out, again)
+    config = out.parent / "short.toml"
+    args = ["rig", "--config", str(config), "--step", "0.5", "--out", str(again)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert f"resumed from {summary['equilibria']} points" in result.output
+    resumed = json.loads((again / "summary.json").read_text())
+    assert resumed["resumed_from_points"] == summary["equilibria"]
+    assert resumed["peak_force_N"] == summary["peak_force_N"] and resumed["snaps"] == summary["snaps"]
+    other = runner.invoke(app, ["rig", "--config", str(config), "--step", "0.25", "--out", str(again)])
+    assert other.exit_code == 2 and "belongs to a run with other options" in other.output
 
 
 def test_rig_refuses_a_file_of_its_outputs_it_did_not_write(tmp_path):
@@ -88,8 +108,8 @@ def test_a_stopped_run_publishes_its_path_so_far(tmp_path, monkeypatch):
 
     real = rig_module.rig_path
 
-    def stops(rig, targets_mm=None, on_point=None, on_snap=None):
-        real(rig, [0.5], on_point=on_point, on_snap=on_snap)
+    def stops(rig, targets_mm=None, on_point=None, on_snap=None, resume=None):
+        real(rig, [0.5], on_point=on_point, on_snap=on_snap, resume=resume)
         raise PathFollowingFailed("stopped here on purpose")
 
     monkeypatch.setattr(rig_module, "rig_path", stops)

@@ -9,6 +9,11 @@ is appended to ``checkpoint.jsonl`` at once, one record per line::
     {"kind": "targets", "value": 2}
     {"kind": "branch", "value": {…, "points": […]}}
 
+A rig run (:mod:`curvefold.studies.rig`) writes the same file with its own kinds, ``rig_point`` (an
+equilibrium of the test with its state, the crosshead target it was driving to and whether the path goes on
+from it) and ``rig_snap``, and reads it back with :meth:`Checkpoint.read`, which hands back each record with
+the byte offset of its end (the rig resumes from a point inside the file, not only from its end).
+
 Floats are written as JSON numbers (Python writes the shortest text that reads back to the same float64,
 so they round-trip exactly); arrays (the state's unknowns q, the rigid bodies' reference rotations) as
 their little-endian float64 bytes in base64, also exact. Reading a record builds the objects field by
@@ -27,6 +32,7 @@ import base64
 import json
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,11 +43,13 @@ import numpy as np
 from curvefold.mechanics import State
 from curvefold.studies.landscape import Branch, BranchPoint
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath
+from curvefold.studies.rig import RigPoint, RigSnap
 
 __all__ = [
     "CHECKPOINT_NAME",
     "Checkpoint",
     "CheckpointError",
+    "RecordLog",
     "Recovered",
     "branch_from_record",
     "branch_to_record",
@@ -49,6 +57,10 @@ __all__ = [
     "equilibrium_to_record",
     "jump_from_record",
     "jump_to_record",
+    "rig_point_from_record",
+    "rig_point_to_record",
+    "rig_snap_from_record",
+    "rig_snap_to_record",
     "state_from_record",
     "state_to_record",
 ]
@@ -79,6 +91,13 @@ def _int(record: dict, name: str) -> int:
     value = record.get(name)
     if isinstance(value, bool) or not isinstance(value, int):
         raise _BadRecordError(f"field {name!r} must be an integer, got {value!r}")
+    return value
+
+
+def _bool(record: dict, name: str) -> bool:
+    value = record.get(name)
+    if not isinstance(value, bool):
+        raise _BadRecordError(f"field {name!r} must be true or false, got {value!r}")
     return value
 
 
@@ -288,7 +307,87 @@ def branch_from_record(record: dict) -> Branch:
     )
 
 
+_RIG_POINT_FLOATS = ("u", "force", "moment", "phi", "energy", "stretching", "bending", "crease", "next_step")
+_RIG_POINT_FLAGS = ("stable", "visited", "resumable")
+
+
+def rig_point_to_record(p: RigPoint) -> dict:
+    """A rig equilibrium (mm, N, N·mm, rad) with its state; a point without its state cannot be resumed
+    from and is refused (ValueError)."""
+    if p.state is None:
+        raise ValueError("a rig point without its state (read from a CSV) cannot be checkpointed")
+    return {
+        **{k: float(getattr(p, k)) for k in _RIG_POINT_FLOATS},
+        **{k: bool(getattr(p, k)) for k in _RIG_POINT_FLAGS},
+        "branch": str(p.branch),
+        "direction": str(p.direction),
+        "target": int(p.target),
+        "state": state_to_record(p.state),
+    }
+
+
+def rig_point_from_record(record: Any) -> RigPoint:
+    if not isinstance(record, dict):
+        raise _BadRecordError(f"a rig point must be a table, got {type(record).__name__}")
+    target = _int(record, "target")
+    if target < 0:
+        raise _BadRecordError(f"field 'target' must be an index ≥ 0, got {target!r}")
+    floats = {k: _float(record, k) for k in _RIG_POINT_FLOATS}
+    flags = {k: _bool(record, k) for k in _RIG_POINT_FLAGS}
+    return RigPoint(
+        **floats,
+        **flags,
+        branch=_str(record, "branch"),
+        direction=_str(record, "direction"),
+        target=target,
+        state=state_from_record(record.get("state")),
+    )
+
+
+_RIG_SNAP_FLOATS = (
+    "u",
+    "u_after",
+    "force_before",
+    "force_after",
+    "phi_before",
+    "phi_after",
+    "energy_before",
+    "energy_after",
+)
+_RIG_SNAP_STRINGS = ("from_branch", "to_branch", "direction", "kind", "found_by")
+
+
+def rig_snap_to_record(s: RigSnap) -> dict:
+    return {
+        **{k: float(getattr(s, k)) for k in _RIG_SNAP_FLOATS},
+        **{k: str(getattr(s, k)) for k in _RIG_SNAP_STRINGS},
+    }
+
+
+def rig_snap_from_record(record: Any) -> RigSnap:
+    if not isinstance(record, dict):
+        raise _BadRecordError(f"a rig snap must be a table, got {type(record).__name__}")
+    return RigSnap(
+        **{k: _float(record, k) for k in _RIG_SNAP_FLOATS},
+        **{k: _str(record, k) for k in _RIG_SNAP_STRINGS},
+    )
+
+
 # --------------------------------------------------------------------------------------- the file
+@dataclass
+class RecordLog:
+    """What :meth:`Checkpoint.read` read back: the header, every whole record in order as (kind, the
+    decoded object, the byte offset where its line ends), and how the file ended (`torn_bytes`: the length
+    of a last record cut short, dropped; `good_length`: the bytes up to the end of the last whole record;
+    `header_length`: the bytes of the header line)."""
+
+    header: dict
+    records: list[tuple[str, Any, int]] = field(default_factory=list)
+    torn_bytes: int = 0
+    good_length: int = 0
+    header_length: int = 0
+
+
 @dataclass
 class Recovered:
     """What :meth:`Checkpoint.load` read back: the path so far, the finished branches, and how the file
@@ -396,6 +495,44 @@ class Checkpoint:
             recovered.records += 1
         return recovered
 
+    def read(self, decoders: dict[str, Callable[[Any], Any]]) -> RecordLog | None:
+        """Every whole record of the file, each value built by ``decoders[kind]`` (None if there is no
+        file); a torn last record is dropped as :meth:`load` does. Raises CheckpointError for a file that
+        is empty, corrupt, of another run, or holds a kind that is not in `decoders`, naming the line."""
+        if not self.path.exists():
+            return None
+        try:
+            data = self.path.read_bytes()
+        except OSError as err:
+            raise CheckpointError(f"cannot read the checkpoint {self.path}: {err}") from None
+        lines = data.split(b"\n")
+        header = self._header(lines[0] + (b"\n" if len(lines) > 1 else b""))
+        if header["key"] != self.key:
+            raise CheckpointError(
+                f"{self.path} belongs to a run with other options; use another --out, or delete the "
+                "checkpoint to start afresh"
+            )
+        body, tail = lines[1:-1], lines[-1]
+        end = len(lines[0]) + 1
+        log = RecordLog(header, torn_bytes=len(tail), good_length=len(data) - len(tail), header_length=end)
+        for number, line in enumerate(body, start=2):
+            end += len(line) + 1
+            try:
+                record = json.loads(line)
+                if not isinstance(record, dict) or set(record) != {"kind", "value"}:
+                    raise _BadRecordError("a record must be a table with 'kind' and 'value'")
+                kind = record["kind"]
+                if not isinstance(kind, str) or kind not in decoders:
+                    raise _BadRecordError(f"unknown record kind {kind!r}")
+                log.records.append((kind, decoders[kind](record["value"]), end))
+            except (ValueError, TypeError, KeyError) as err:
+                raise CheckpointError(
+                    f"{self.path} is corrupt at line {number} ({err}); the {number - 2} records before it "
+                    f"are whole: to resume from them, cut the file before line {number}; or delete it to "
+                    "start afresh"
+                ) from None
+        return log
+
     @staticmethod
     def _apply(recovered: Recovered, record: Any) -> None:
         if not isinstance(record, dict) or set(record) != {"kind", "value"}:
@@ -444,6 +581,10 @@ class Checkpoint:
             value = branch_to_record(value)
         elif kind == "targets":
             value = int(value)
+        elif kind == "rig_point":
+            value = rig_point_to_record(value)
+        elif kind == "rig_snap":
+            value = rig_snap_to_record(value)
         else:
             raise ValueError(f"unknown checkpoint record kind {kind!r}")
         line = (json.dumps({"kind": kind, "value": value}, allow_nan=True) + "\n").encode()

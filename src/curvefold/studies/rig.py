@@ -86,6 +86,7 @@ from curvefold.studies.physical_path import (
 )
 
 __all__ = [
+    "ResumedRig",
     "RigModel",
     "RigOptions",
     "RigPath",
@@ -95,6 +96,7 @@ __all__ = [
     "build_rig_model",
     "check_rig_folder",
     "read_rig_csv",
+    "resumed_rig_path",
     "rig_path",
     "rig_summary",
     "run_rig",
@@ -451,6 +453,10 @@ class RigPoint:
 
     `visited`: the machine passes through it (False: a point of a snap-back traced by continuation,
     which the displacement-controlled machine jumps over). `stable`: no negative eigenvalue at fixed u.
+    `target`: the index, in :func:`rig_path`'s targets, of the crosshead target the machine was driving
+    to. `resumable`: the path goes on from this point (the start, each step's end, a target reached, a
+    snap's landing), so a run resumes from it; False for the points found inside a snap (its critical
+    point, a traced snap-back), which a resumed run computes again.
     """
 
     u: float
@@ -466,7 +472,9 @@ class RigPoint:
     direction: str
     visited: bool
     state: State | None = field(repr=False)  # None when read back from a CSV
-    next_step: float = 0.0
+    next_step: float = 0.0  # the continuation's next step from here (0: the default), so a resume takes it
+    target: int = 0
+    resumable: bool = False
 
 
 @dataclass
@@ -532,13 +540,23 @@ def rig_path(
     targets_mm: list[float] | None = None,
     on_point: Callable[[RigPoint], None] | None = None,
     on_snap: Callable[[RigSnap], None] | None = None,
+    resume: RigPath | None = None,
 ) -> RigPath:
     """Drive the crosshead through `targets_mm` (default: to travel_mm and back to 0), recording every
     equilibrium, the snap-backs traced through, and every jump of the machine. Default targets: travel_mm,
     return_mm, and 0 again when return_mm is below it.
 
+    `on_point` and `on_snap` are called with each point and snap as it is found; a snap before its
+    landing point, so that a record of them in that order, cut after any point with `resumable` true, is
+    a path this function can go on from. `resume`: such a path (the same rig and targets, its points with
+    their states), continued from its last point toward the target that point was driving to, with the
+    step size reached there; its points and snaps start the returned path and are not passed to the
+    callbacks again.
+
     Raises:
         PathFollowingFailed: the continuation stopped (no converged step down to the smallest one).
+        ValueError: a `resume` path that does not end at a point the path goes on from, or whose target
+            is not one of `targets_mm`.
     """
     o = rig.options
     model = rig.model
@@ -552,16 +570,40 @@ def rig_path(
                 f"{o.travel_mm:g}] [mm], got {t!r}"
             )
     label = labeller(rig.hinge, o.fold_fraction)
-    path = RigPath()
+    heading = {"target": 0}  # the index of the target being driven to, stamped on each point found
 
     def record(p: RigPoint) -> None:
+        p.target = heading["target"]
         path.points.append(p)
         if on_point:
             on_point(p)
 
-    start = minimize(model, model.initial_state()).state
-    current = _point(rig, start, True, "load", True, label)
-    record(current)
+    def record_snap(s: RigSnap) -> None:
+        path.snaps.append(s)
+        if on_snap:
+            on_snap(s)
+
+    if resume is not None and resume.points:
+        path = RigPath(list(resume.points), list(resume.snaps))
+        current = path.points[-1]
+        if not current.resumable or current.state is None or path.points[0].state is None:
+            raise ValueError(
+                "resume must end at a point the path goes on from (resumable, with its state), and start "
+                "at the rest state with its state"
+            )
+        if not 0 <= current.target < len(targets):
+            raise ValueError(
+                f"resume's last point drives to target {current.target}, but there are {len(targets)} "
+                "targets: resume a path with the targets it was traced with"
+            )
+        start = path.points[0].state
+    else:
+        path = RigPath()
+        start = minimize(model, model.initial_state()).state
+        current = _point(rig, start, True, "load", True, label)
+        current.resumable = True
+        record(current)
+    first_target = current.target
     q_scale = equilibrium_point(model, start).q_scale
     dlam_max = o.step_mm / o.travel_mm
     tol = o.tol_mm / o.travel_mm
@@ -575,9 +617,15 @@ def rig_path(
         max_steps=100_000,
         lam_max=np.inf,
         lam_min=-np.inf,
+        # the tangent predictor: each step then depends only on the point it starts from and the step size
+        # reached there (both in the checkpoint), so a resumed run takes the steps the uninterrupted one
+        # took; the second-order one carries the last step's curvature, which a restarted `follow` has not
+        # (a resume then sampled a snap-back otherwise, and on the 6 mm mesh a cycle's small snaps differ)
+        predictor="tangent",
     )
-    for target in targets:
-        lam_target = target / o.travel_mm
+    for k in range(first_target, len(targets)):
+        heading["target"] = k
+        lam_target = targets[k] / o.travel_mm
         sign = 1.0 if lam_target >= current.state.lam else -1.0
         direction = "load" if sign > 0 else "unload"
         while abs(current.state.lam - lam_target) > 1e-12:
@@ -591,18 +639,19 @@ def rig_path(
                 stable = after.inertia is not None and after.inertia.negative == 0
                 turned = after.tangent[-1] * sign <= 0 or (after.lam - before.lam) * sign <= 0
                 if not stable or turned:
-                    found = len(path.snaps)
-                    current = _jump(rig, path, steps, before, after, q_scale, sign, direction, label, record)
-                    if on_snap and len(path.snaps) > found:
-                        on_snap(path.snaps[-1])
+                    current = _jump(
+                        rig, path, steps, before, after, q_scale, sign, direction, label, record, record_snap
+                    )
                     break
                 if (after.lam - lam_target) * sign >= 0:
                     reached = equilibrium_at(rig, before, after, lam_target)
                     current = _point(rig, reached, True, direction, True, label)
+                    current.resumable = True
                     record(current)
                     break
                 current = _point(rig, after.state, True, direction, True, label)
                 current.next_step = after.next_ds
+                current.resumable = True
                 record(current)
                 before = after
     return path
@@ -618,9 +667,9 @@ def _next(steps, rig: RigModel, current: RigPoint) -> PathPoint:
         ) from None
 
 
-def _jump(rig, path, steps, before, after, q_scale, sign, direction, label, record) -> RigPoint:
-    """The critical point between stable `before` and `after`, the far branch at the same u, the snap;
-    returns the landing (the new current point)."""
+def _jump(rig, path, steps, before, after, q_scale, sign, direction, label, record, record_snap) -> RigPoint:
+    """The critical point between stable `before` and `after`, the far branch at the same u, the snap
+    (recorded before its landing); returns the landing (the new current point)."""
     o = rig.options
     critical, mode, kind = critical_point_between(rig, before, after, q_scale)
     if critical is not before.state:
@@ -655,7 +704,8 @@ def _jump(rig, path, steps, before, after, q_scale, sign, direction, label, reco
         found_by,
     )
     if _is_snap(snap):
-        path.snaps.append(snap)
+        record_snap(snap)
+    landed.resumable = True
     record(landed)
     return landed
 
@@ -812,9 +862,85 @@ def _folder_plan(run: RigRun, out: Path):
     return folder, checkpoint, plan
 
 
+def _rig_records() -> dict:
+    """The rig's record kinds and how each is read back (imported here: records imports this module)."""
+    from curvefold.studies.records import rig_point_from_record, rig_snap_from_record
+
+    return {"rig_point": rig_point_from_record, "rig_snap": rig_snap_from_record}
+
+
+@dataclass
+class ResumedRig:
+    """What a rig checkpoint holds that a run goes on from (:func:`resumed_rig_path`).
+
+    Attributes:
+        path: the points and snaps up to the last point the path goes on from (its states read back).
+        length: the checkpoint's bytes up to that point's record: the rest is cut off before appending.
+        records: the records kept; dropped: the whole records after it (inside a snap cut short),
+            computed again; torn_bytes: a last record cut short by the kill (dropped too).
+    """
+
+    path: RigPath
+    length: int
+    records: int
+    dropped: int
+    torn_bytes: int
+
+    def describe(self) -> str:
+        p = self.path
+        if not p.points:
+            text = "resumed from 0 points: the checkpoint holds no finished point, the run starts afresh"
+        else:
+            last = p.points[-1]
+            text = (
+                f"resumed from {len(p.points)} points ({len(p.visited())} visited) and {len(p.snaps)} snaps "
+                f"of checkpoint.jsonl: going on from u = {last.u:.3f} mm ({last.direction}, branch "
+                f"{last.branch}) toward crosshead target {last.target + 1}"
+            )
+        if self.dropped:
+            text += f"; {self.dropped} records of a snap cut short are computed again"
+        if self.torn_bytes:
+            text += (
+                f"; its last record was cut short ({self.torn_bytes} bytes, an interrupted write) and is "
+                "dropped"
+            )
+        return text
+
+
+def resumed_rig_path(log, unknowns: int, name: str = "the checkpoint") -> ResumedRig:
+    """The path a rig run goes on from, out of its checkpoint's records (:meth:`Checkpoint.read` with
+    the rig's kinds): every record up to the last point with `resumable` true. ValueError when the
+    points' states are not of a model with `unknowns` unknowns (the same options meshed otherwise by
+    another curvefold version), or when the records do not start at a resumable point."""
+    path, kept, length = RigPath(), 0, log.header_length
+    last = None
+    for i, (kind, value, _) in enumerate(log.records):
+        if kind == "rig_point":
+            size = int(np.asarray(value.state.q).size)
+            if size != unknowns:
+                raise ValueError(
+                    f"{name} holds states of a model with {size} unknowns (written by curvefold "
+                    f"{log.header.get('curvefold_version', 'an unknown version')}), but these options now "
+                    f"give a model with {unknowns} unknowns: it cannot be resumed; delete it to start "
+                    "afresh, or use another --out"
+                )
+            if value.resumable:
+                last = i
+    if last is not None:
+        if log.records[0][0] != "rig_point" or not log.records[0][1].resumable:
+            raise ValueError(f"{name} does not start at the rest state; delete it to start afresh")
+        for kind, value, _ in log.records[: last + 1]:
+            (path.points if kind == "rig_point" else path.snaps).append(value)
+        kept, length = last + 1, log.records[last][2]
+    return ResumedRig(path, length, kept, len(log.records) - kept, log.torn_bytes)
+
+
 def check_rig_folder(run: RigRun, out: Path) -> None:
-    """ValueError for a results folder the rig run would refuse (it is left as it is)."""
-    _folder_plan(run, Path(out))
+    """ValueError for a results folder the rig run would refuse (it is left as it is): the folder's
+    checks, and a checkpoint of the same options whose records cannot be read back."""
+    _, checkpoint, plan = _folder_plan(run, Path(out))
+    if plan.resume:
+        checkpoint.read(_rig_records())
 
 
 def run_rig(
@@ -828,11 +954,16 @@ def run_rig(
 
     Writes config.toml, rig.csv (every equilibrium: u, F, moment at the handle, φ, stable, branch,
     direction, visited, energies), summary.json (:func:`rig_summary`, the fixture, the design, timings),
-    rig_force.png (F–u) and rig_shapes.png (the shapes at the force peaks), manifest.json. The run does
-    not resume: its checkpoint.jsonl holds the options' header only, so that a folder of another run's
-    options is refused, and an interrupted run starts afresh. Where the solver stops (the path
-    cannot be followed on, a Newton or minimisation fails), the path traced so far is published with
-    ``completed`` false and ``stopped_because`` in summary.json, and the error is raised again.
+    rig_force.png (F–u) and rig_shapes.png (the shapes at the force peaks), manifest.json.
+
+    checkpoint.jsonl (:mod:`curvefold.studies.records`, no pickle) receives every point (with its state)
+    and every snap as it is found, flushed to the disk. A rerun with the same options into the same
+    folder resumes (:func:`resumed_rig_path`): what the checkpoint holds up to its last point that the
+    path goes on from is kept, the records after it (a snap cut short, a torn last record) are cut off
+    and computed again, and `on_note` is told what was recovered; a folder of a run with other options is
+    refused (ValueError) and left as it is. Where the solver stops (the path cannot be followed on, a
+    Newton or minimisation fails), the path traced so far is published with ``completed`` false and
+    ``stopped_because`` in summary.json, and the error is raised again.
     """
     import csv
     import json
@@ -845,26 +976,42 @@ def run_rig(
     run.rig.check()
     out = Path(out)
     folder, checkpoint, plan = _folder_plan(run, out)
+    log = checkpoint.read(_rig_records()) if plan.resume else None  # CheckpointError before any write
     design = run.build_design()
     started = time.perf_counter()
     rig = build_rig_model(design, run.rig)
-    folder.prepare(
-        plan, checkpoint, run.to_toml(), {"curvefold_version": __version__, "options": run.as_dict()}
-    )
-    for note in plan.notes():
+    resumed = resumed_rig_path(log, rig.model.reduction.n_q, str(checkpoint.path)) if log else None
+    header = {
+        "curvefold_version": __version__,
+        "options": run.as_dict(),
+        "unknowns": rig.model.reduction.n_q,
+    }
+    folder.prepare(plan, checkpoint, run.to_toml(), header)
+    notes = plan.notes()
+    if resumed is not None:
+        if resumed.length < checkpoint.path.stat().st_size:
+            checkpoint.cut(resumed.length)  # before the run appends: what follows is computed again
+        notes.insert(0, resumed.describe())
+    for note in notes:
         if on_note:
             on_note(note)
+    so_far = resumed.path if resumed is not None else RigPath()
     # what is traced is kept as it comes, so that a run the solver stops still publishes its path so far
-    traced = RigPath()
+    traced = RigPath(list(so_far.points), list(so_far.snaps))
 
     def keep_point(p: RigPoint) -> None:
+        checkpoint.append("rig_point", p)
         traced.points.append(p)
         if on_point:
             on_point(p)
 
+    def keep_snap(s: RigSnap) -> None:
+        checkpoint.append("rig_snap", s)
+        traced.snaps.append(s)
+
     stopped: Exception | None = None
     try:
-        path = rig_path(rig, on_point=keep_point, on_snap=traced.snaps.append)
+        path = rig_path(rig, on_point=keep_point, on_snap=keep_snap, resume=so_far)
     except (PathFollowingFailed, NewtonDidNotConverge, MinimizationDidNotConverge) as err:
         path, stopped = traced, err
         if not path.points:
@@ -885,6 +1032,15 @@ def run_rig(
         **rig_summary(rig, path),
         "equilibria": len(path.points),
         "unknowns": rig.model.reduction.n_q,
+        "resumed_from_points": len(so_far.points),
+        "checkpoint": {
+            "file": checkpoint.path.name,
+            "resumed": resumed is not None,
+            "records_recovered": resumed.records if resumed is not None else 0,
+            "records_computed_again": resumed.dropped if resumed is not None else 0,
+            "torn_record_dropped_bytes": resumed.torn_bytes if resumed is not None else 0,
+        },
+        "notes": notes,
         "wall_time_s": elapsed,
     }
     partial = folder.partial_folder(plan)
