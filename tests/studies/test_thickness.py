@@ -133,10 +133,11 @@ def test_energies_scale_with_the_modulus_and_phi_does_not(design, hinges, state_
     assert scaled.stiffness == pytest.approx(3 * state_b.stiffness, rel=1e-4)
 
 
-def test_study_follows_b_and_folded_down_and_up(design):
-    """The whole study on the coarse mesh over 0.35, 0.5, 0.7 mm: each state kept its fold state and
-    stayed stable, energies grow with t, and the folded state's φ* approaches the stretch-free 100° as the
-    sheet thins (the trend :mod:`curvefold.studies.folded_state` describes)."""
+def test_study_follows_every_state_down_and_up(design):
+    """The whole study on the coarse mesh over 0.35, 0.5, 0.7 mm: A, B and folded are found at 0.5 mm and
+    each keeps its fold state and stays stable down and up, energies grow with t, and the folded state's
+    φ* approaches the stretch-free 100° as the sheet thins (the trend :mod:`curvefold.studies.folded_state`
+    describes)."""
     study = thickness_study(design, [0.35, 0.5, 0.7])
     assert study.not_found == {} and study.unknowns == build_hinge_model(design, 110.0).model.n_unknowns
     for followed in study.states.values():
