@@ -167,6 +167,8 @@ def test_bad_input_is_named(design, hinges, state_b):
         with_thickness(design, math.inf)
     with pytest.raises(ValueError, match="thicknesses"):
         thickness_study(design, [])
+    with pytest.raises(ValueError, match="thicknesses"):
+        thickness_study(design, ["thin"])
     with pytest.raises(ValueError, match="max_step_deg"):
         released_state(hinges[0.5], state_b.state, max_step_deg=-1.0)
     other = build_hinge_model(reference(mesh_size=2.5), 110.0)

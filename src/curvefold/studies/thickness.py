@@ -457,7 +457,10 @@ def thickness_study(
     """
     if not isinstance(design, Design):
         raise ValueError(f"design must be a curvefold Design (e.g. presets.reference()), got {design!r}")
-    values = [float(t) for t in thicknesses]
+    try:
+        values = [float(t) for t in thicknesses]
+    except (TypeError, ValueError):
+        raise ValueError(f"thicknesses must be a list of numbers [mm], got {thicknesses!r}") from None
     for t in values:
         with_thickness(design, t)  # the checks of each thickness, before any work
     if not values:
