@@ -95,14 +95,23 @@ def rig(
     mesh_size: MeshOpt = None,
     n_arcs: ArcsOpt = None,
     apex_depth: ApexOpt = None,
-    out: Annotated[Path | None, typer.Option(help="Results folder (default: results/rig-<preset>).")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="Results folder (default: results/rig-<preset>); a stopped run of the same options in it "
+            "resumes."
+        ),
+    ] = None,
 ) -> None:
     """Load test in the virtual rig: lever arms on bearings, the crosshead down by --travel and back.
 
     Writes rig.csv (u, F, moment at the handle, φ, stable, branch, …), summary.json (peak forces, snaps
     with u and F before and after and the energy released, the machine's work, the dissipated energy),
     rig_force.png (F–u: loading solid, unloading dotted, snaps, hysteresis shaded), rig_shapes.png (the
-    shapes at the force peaks), config.toml and manifest.json. Default mesh 4 mm.
+    shapes at the force peaks), config.toml, manifest.json and checkpoint.jsonl (every equilibrium and
+    snap as found). Default mesh 4 mm. A run that was stopped resumes: rerun the same command into the
+    same --out and it goes on from its last finished point (it says what it recovered); other options
+    into that folder are refused.
     """
     from curvefold.mechanics import NewtonDidNotConverge
     from curvefold.mechanics.minimize import MinimizationDidNotConverge

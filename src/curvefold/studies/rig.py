@@ -47,6 +47,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -84,6 +85,9 @@ from curvefold.studies.physical_path import (
     equilibrium_at,
     release_along_mode,
 )
+
+if TYPE_CHECKING:  # records imports this module
+    from curvefold.studies.records import RecordLog
 
 __all__ = [
     "ResumedRig",
@@ -907,7 +911,7 @@ class ResumedRig:
         return text
 
 
-def resumed_rig_path(log, unknowns: int, name: str = "the checkpoint") -> ResumedRig:
+def resumed_rig_path(log: RecordLog, unknowns: int, name: str = "the checkpoint") -> ResumedRig:
     """The path a rig run goes on from, out of its checkpoint's records (:meth:`Checkpoint.read` with
     the rig's kinds): every record up to the last point with `resumable` true. ValueError when the
     points' states are not of a model with `unknowns` unknowns (the same options meshed otherwise by
