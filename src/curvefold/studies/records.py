@@ -463,9 +463,9 @@ class Checkpoint:
         header = self.header()
         return header is not None and header["key"] == self.key
 
-    def load(self) -> Recovered | None:
-        """The records of the file (None if there is none). Raises CheckpointError for a file that is
-        empty, corrupt or of another run, naming what is wrong and where."""
+    def _opened(self) -> tuple[bytes, list[bytes], dict] | None:
+        """The file's bytes, its lines (split at newlines: the last one is a torn record, or b"") and its
+        header, checked to be this run's; None if there is no file."""
         if not self.path.exists():
             return None
         try:
@@ -479,6 +479,15 @@ class Checkpoint:
                 f"{self.path} belongs to a run with other options; use another --out, or delete the "
                 "checkpoint to start afresh"
             )
+        return data, lines, header
+
+    def load(self) -> Recovered | None:
+        """The records of the file (None if there is none). Raises CheckpointError for a file that is
+        empty, corrupt or of another run, naming what is wrong and where."""
+        opened = self._opened()
+        if opened is None:
+            return None
+        data, lines, _ = opened
         # split(b"\n") ends with the text after the last newline: b"" for a whole file, else a torn record
         body, tail = lines[1:-1], lines[-1]
         recovered = Recovered(PhysicalPath(), torn_bytes=len(tail), good_length=len(data) - len(tail))
@@ -499,19 +508,10 @@ class Checkpoint:
         """Every whole record of the file, each value built by ``decoders[kind]`` (None if there is no
         file); a torn last record is dropped as :meth:`load` does. Raises CheckpointError for a file that
         is empty, corrupt, of another run, or holds a kind that is not in `decoders`, naming the line."""
-        if not self.path.exists():
+        opened = self._opened()
+        if opened is None:
             return None
-        try:
-            data = self.path.read_bytes()
-        except OSError as err:
-            raise CheckpointError(f"cannot read the checkpoint {self.path}: {err}") from None
-        lines = data.split(b"\n")
-        header = self._header(lines[0] + (b"\n" if len(lines) > 1 else b""))
-        if header["key"] != self.key:
-            raise CheckpointError(
-                f"{self.path} belongs to a run with other options; use another --out, or delete the "
-                "checkpoint to start afresh"
-            )
+        data, lines, header = opened
         body, tail = lines[1:-1], lines[-1]
         end = len(lines[0]) + 1
         log = RecordLog(header, torn_bytes=len(tail), good_length=len(data) - len(tail), header_length=end)
