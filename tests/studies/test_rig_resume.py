@@ -151,9 +151,9 @@ def test_a_stopped_rig_run_resumes_to_the_outputs_of_an_uninterrupted_one(whole,
     resumed = run_rig(_run(), out, on_note=notes.append)
     assert resumed["resumed_from_points"] == kept
     assert notes[0].startswith(f"resumed from {kept} points")
-    # the points after it (inside a snap: its critical point and traced snap-back) are computed again
+    # the points after it (the steps since the continuation started there; inside a snap its critical
+    # point and traced snap-back) are computed again
     assert resumed["checkpoint"]["resumed"] and resumed["checkpoint"]["records_computed_again"] == k - kept
-    assert (k - kept > 1) == (case == "inside the snap")
     _same_outputs(out_whole, out, summary, resumed)
 
 

@@ -458,9 +458,11 @@ class RigPoint:
     `visited`: the machine passes through it (False: a point of a snap-back traced by continuation,
     which the displacement-controlled machine jumps over). `stable`: no negative eigenvalue at fixed u.
     `target`: the index, in :func:`rig_path`'s targets, of the crosshead target the machine was driving
-    to. `resumable`: the path goes on from this point (the start, each step's end, a target reached, a
-    snap's landing), so a run resumes from it; False for the points found inside a snap (its critical
-    point, a traced snap-back), which a resumed run computes again.
+    to. `resumable`: a continuation starts from this point (the start, a target reached, a snap's
+    landing), so a run resumes from it and takes the steps the uninterrupted run took; False for the
+    steps between (the second-order predictor carries the last step's curvature, which a restarted
+    continuation has not) and for the points found inside a snap (its critical point, a traced
+    snap-back), which a resumed run computes again.
     """
 
     u: float
@@ -621,11 +623,11 @@ def rig_path(
         max_steps=100_000,
         lam_max=np.inf,
         lam_min=-np.inf,
-        # the tangent predictor: each step then depends only on the point it starts from and the step size
-        # reached there (both in the checkpoint), so a resumed run takes the steps the uninterrupted one
-        # took; the second-order one carries the last step's curvature, which a restarted `follow` has not
-        # (a resume then sampled a snap-back otherwise, and on the 6 mm mesh a cycle's small snaps differ)
-        predictor="tangent",
+        # the second-order predictor carries the last step's curvature, which a restarted `follow` has
+        # not: so a run resumes only where a `follow` starts (below), and takes the steps the
+        # uninterrupted one took. (The tangent predictor, which would let every step's end be resumed
+        # from, lost the flat-rest and pre-creased samples of the 4 mm cycle at u = 14 mm.)
+        predictor="second_order",
     )
     for k in range(first_target, len(targets)):
         heading["target"] = k
@@ -655,7 +657,6 @@ def rig_path(
                     break
                 current = _point(rig, after.state, True, direction, True, label)
                 current.next_step = after.next_ds
-                current.resumable = True
                 record(current)
                 before = after
     return path
