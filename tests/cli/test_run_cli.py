@@ -19,7 +19,7 @@ def config_run(tmp_path_factory):
     config = tmp_path / "short.toml"
     config.write_text(
         'preset = "reference"\nphi_max_deg = 4.0\nmax_step_deg = 2.0\nbranch_points = 15\n\n'
-        '[design]\nmesh_size = 6.0\n'
+        "[design]\nmesh_size = 6.0\n"
     )
     out = tmp_path / "results"
     return config, out, runner.invoke(app, ["run", "--config", str(config), "--out", str(out)])
