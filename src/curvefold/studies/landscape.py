@@ -222,7 +222,7 @@ def explore_branches(
         # which it starts) would trace that branch again
         if catalogue.holds(seed.state, exclude=seed.parent) is not None:
             continue
-        branch, bifurcations, seed_index = _trace(
+        branch, bifurcations, seed_index, image_states = _trace(
             hinge,
             seed,
             options,
@@ -236,11 +236,11 @@ def explore_branches(
         )
         found = [branch]
         catalogue.add(branch)
-        if reflection is not None:
+        if image_states is not None:
             image = _mirrored(
                 hinge,
-                reflection,
                 branch,
+                image_states,
                 seed_index,
                 seed.tangent is not None,
                 catalogue,
@@ -294,9 +294,11 @@ def _trace(
     renewing: bool,
     locate_all: bool,
     reflection: HingeMirror | None = None,
-) -> tuple[Branch, list[CriticalPoint], int]:
+) -> tuple[Branch, list[CriticalPoint], int, list[State] | None]:
     """The branch through `seed`, and the bifurcations located on it; `renewing`: the step budget renews
-    while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed. `locate_all`: every
+    while the branch moves (:class:`_Budget`), else it is `options.max_steps` fixed; also the seed's index
+    among the branch's points and, with a `reflection`, the mirror images of those points (None where
+    the seed is its own image, or without one). `locate_all`: every
     change of inertia is located (a branch whose bifurcations are switched at); else only those where
     the branch is stable on one side (where a stable part ends), and the others between two unstable
     points are reported with the angles of the step that crossed them."""
@@ -306,14 +308,15 @@ def _trace(
     sides: list[tuple[list[PathPoint], str]] = []
     start = equilibrium_point(model, state, hinge.probes, q_scale)
     directions = [1.0] if seed.tangent is not None else [1.0, -1.0]
-    # with a mirror: the images of the points traced so far, so that a branch that runs into its own
-    # mirror image (the rest of it is that image, added afterwards) stops there; not for a branch
-    # whose seed is its own image, which is its own image throughout
-    images = None
+    # with a mirror: the images of the points traced so far (scaled, and the states for the image branch
+    # added afterwards), so that a branch that runs into its own mirror image (the rest of it is that
+    # image) stops there; none for a branch whose seed is its own image, its own image throughout
+    images = seed_image = None
+    side_images: list[list[State]] = []
     if reflection is not None:
-        seed_image = _scaled(reflection.image(state), q_scale)
-        if not _among(seed_image, [_scaled(state, q_scale)]):
-            images = [seed_image]
+        seed_image = reflection.image(state)
+        if not _among(_scaled(seed_image, q_scale), [_scaled(state, q_scale)]):
+            images = [_scaled(seed_image, q_scale)]
     for sign in directions:
         tangent = seed.tangent if seed.tangent is not None else sign * start.tangent
         first = PathPoint(start.lam, state, 0, 0, 0, start.inertia, {}, tangent, 0, q_scale)
@@ -323,6 +326,7 @@ def _trace(
         origin = _scaled(state, q_scale)
         travelled = 0.0
         previous = origin
+        side_images.append([])
         while True:
             try:
                 p = next(steps)
@@ -330,6 +334,8 @@ def _trace(
                 end = _end_reason(hinge, stop.value, points[-1] if points else first, options)
                 break
             points.append(p)
+            if images is not None:
+                side_images[-1].append(reflection.image(p.state))
             if renew.stalled(p.lam):
                 end = f"stalled (φ moved under {STALL_DEG:g}° in {BUDGET_CHUNK} steps; {len(points)} steps)"
                 break
@@ -349,7 +355,7 @@ def _trace(
                 if len(points) > 3 and _distance_to_polyline(y, np.array(images)) < catalogue.tolerance:
                     end = "joins its mirror image"
                     break
-                images.append(_scaled(reflection.image(p.state), q_scale))
+                images.append(_scaled(side_images[-1][-1], q_scale))
         sides.append((points, end))
     forward, end_forward = sides[0]
     backward, end_backward = sides[1] if len(sides) > 1 else ([], "bifurcation")
@@ -381,14 +387,19 @@ def _trace(
                 }
             )
         else:
-            records.append(_bracketed(hinge, i, points[i], points[i + 1], a, b))
+            records.append(_bracketed(i, points[i], points[i + 1], a, b))
     branch.critical_points = records
-    return branch, [c for c in critical if c.kind == "bifurcation"], len(backward)
+    image_states = None
+    if images is not None:  # aligned with the branch's points, as `ordered`
+        image_states = [
+            *reversed(side_images[1] if len(side_images) > 1 else []),
+            seed_image,
+            *side_images[0],
+        ]
+    return branch, [c for c in critical if c.kind == "bifurcation"], len(backward), image_states
 
 
-def _bracketed(
-    hinge: HingeModel, i: int, pa: BranchPoint, pb: BranchPoint, a: PathPoint, b: PathPoint
-) -> dict:
+def _bracketed(i: int, pa: BranchPoint, pb: BranchPoint, a: PathPoint, b: PathPoint) -> dict:
     """A change of inertia between two unstable points of a branch, not located: its kind (a limit
     point where the path turned back in φ), the two points' angles and the mean of their energies."""
     turned = a.tangent is not None and b.tangent is not None and a.tangent[-1] * b.tangent[-1] < 0.0
@@ -411,34 +422,30 @@ MIRROR_ENERGY = 1e-9
 
 def _mirrored(
     hinge: HingeModel,
-    reflection: HingeMirror,
     branch: Branch,
+    images: list[State],
     seed_index: int,
     switched: bool,
     catalogue: _Catalogue,
     label: Callable[[dict[str, float]], str],
     index: int,
 ) -> Branch | None:
-    """The mirror image of `branch` as a branch of its own, point by point (the same φ, energies, moment
-    and inertia; the folds swapped), walked out from the image of its seed as tracing would be and cut
-    where it runs into a branch already in the catalogue (the branch itself included: a branch may be
-    its own mirror image, wholly, as the symmetric branch, or in part). None where the image of the seed
-    is on a branch already (but for a `switched` branch, traced one way from next to the branch it left
-    at a bifurcation, as tracing does), or a mirrored point fails to be an equilibrium of the energy of
-    its original (then the image is traced like any other branch)."""
+    """The mirror image of `branch` as a branch of its own, from `images` (the mirror images of its
+    points, in order, found while it was traced; a branch whose seed is its own image, the symmetric
+    one, has none), point by point (the same φ, energies, moment and inertia; the folds swapped),
+    walked out from the image of its seed as tracing would be and cut where it runs into a branch
+    already in the catalogue (the branch itself included: a branch may be in part its own mirror
+    image). None where the image of the seed is on a branch already (but for a `switched` branch,
+    traced one way from next to the branch it left at a bifurcation, as tracing does), or a mirrored
+    point fails to be an equilibrium of the energy of its original (then the image is traced like any
+    other branch)."""
     model = hinge.model
-    seed = branch.points[seed_index].state
-    if _among(_scaled(reflection.image(seed), catalogue.q_scale), [_scaled(seed, catalogue.q_scale)]):
-        return None  # the seed is its own image: so is the branch through it
-    images = []
-    for p in branch.points:
-        state = reflection.image(p.state)
+    for p, state in zip(branch.points, images, strict=True):
         ev = model.evaluate(state, hessian=False)
         residual = float(np.linalg.norm(ev.residual))
         equal = abs(ev.energy - p.energy) <= MIRROR_ENERGY * max(abs(p.energy), ev.force_scale * 1e-6)
         if not (residual <= MIRROR_RESIDUAL * ev.force_scale + ev.roundoff and equal):
             return None
-        images.append(state)
     if not switched and catalogue.holds(images[seed_index]) is not None:
         return None
     lo, hi = 0, len(images) - 1

@@ -59,8 +59,7 @@ class HingeMirror:
 
     def reflect(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """(k, 3) points reflected in the mirror plane [mm]."""
-        d = (x - self.point) @ self.normal
-        return x - 2.0 * d[:, None] * self.normal
+        return _reflect(x, self.point, self.normal)
 
     def image(self, state: State) -> State:
         """The mirror image of `state` (a state of the same model, at the same φ)."""
@@ -73,6 +72,12 @@ class HingeMirror:
         positions[hinge.bottom] = designed[hinge.bottom]  # exactly where the model holds them
         angles = self.edge_sign * model.edge_angles(state)[self.edge_image]
         return hinge.state_from(positions, angles, hinge.phi(state))
+
+
+def _reflect(x: NDArray[np.float64], point: NDArray[np.float64], normal: NDArray[np.float64]) -> NDArray:
+    """(k, 3) points reflected in the plane through `point` with unit `normal` [mm]."""
+    d = (x - point) @ normal
+    return x - 2.0 * d[:, None] * normal
 
 
 def _rigid_fit(source: NDArray[np.float64], target: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
@@ -100,8 +105,7 @@ def hinge_mirror(hinge: HingeModel) -> HingeMirror | None:
     if np.linalg.norm(across) < _MATCH_TOL * size:
         return None
     normal = across / np.linalg.norm(across)
-    trial = HingeMirror(hinge, normal, point, np.zeros(0, np.int64), np.zeros(0, np.int64), 1.0)
-    distance, vertex_image = cKDTree(x0).query(trial.reflect(x0))
+    distance, vertex_image = cKDTree(x0).query(_reflect(x0, point, normal))
     # the reflection of vertex i is vertex vertex_image[i]: an involution, so also the other way round
     if np.max(distance) > _MATCH_TOL * size or not np.array_equal(
         vertex_image[vertex_image], np.arange(len(x0))

@@ -350,6 +350,15 @@ def physical_path(
         if on_point:
             on_point(p)
 
+    def land(jump: Jump, landed: Equilibrium) -> Equilibrium:
+        """Record `jump` where it is a snap, then its landing: the path's point from then on."""
+        if is_snap(jump):
+            path.jumps.append(jump)
+            if on_jump:
+                on_jump(jump)
+        record(landed)
+        return landed
+
     for k in range(path.targets_reached, len(targets)):
         lam_target = hinge.lam(targets[k])
         sign = 1.0 if lam_target >= current.state.lam else -1.0
@@ -384,12 +393,7 @@ def physical_path(
                             f"path following stopped at φ = {math.degrees(current.phi):.3f}° on branch "
                             f"{current.branch} ({stop.value}); try a smaller max_step_deg"
                         ) from None
-                    jump = _jump(hinge, current, landed, STALLED)
-                    path.jumps.append(jump)
-                    if on_jump:
-                        on_jump(jump)
-                    current = landed
-                    record(current)
+                    current = land(_jump(hinge, current, landed, STALLED), landed)
                     break
                 stable = after.inertia is not None and after.inertia.negative == 0
                 # an unstable point (a bifurcation was crossed), a tangent turned back in φ or a step
@@ -406,13 +410,7 @@ def physical_path(
                     landed = _equilibrium(
                         hinge, release_along_mode(hinge, critical, mode, lam), 0, direction, label
                     )
-                    jump = _jump(hinge, marginal, landed, kind)
-                    if is_snap(jump):
-                        path.jumps.append(jump)
-                        if on_jump:
-                            on_jump(jump)
-                    current = landed
-                    record(current)
+                    current = land(_jump(hinge, marginal, landed, kind), landed)
                     break
                 if (after.lam - lam_target) * sign >= 0:
                     reached = equilibrium_at(hinge, before, after, lam_target)

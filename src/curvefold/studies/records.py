@@ -481,6 +481,13 @@ class Checkpoint:
             )
         return data, lines, header
 
+    def _corrupt(self, number: int, err: Exception) -> CheckpointError:
+        """The error for a record that cannot be read at line `number` of the file."""
+        return CheckpointError(
+            f"{self.path} is corrupt at line {number} ({err}); the {number - 2} records before it are "
+            f"whole: to resume from them, cut the file before line {number}; or delete it to start afresh"
+        )
+
     def load(self) -> Recovered | None:
         """The records of the file (None if there is none). Raises CheckpointError for a file that is
         empty, corrupt or of another run, naming what is wrong and where."""
@@ -496,11 +503,7 @@ class Checkpoint:
                 record = json.loads(line)
                 self._apply(recovered, record)
             except (ValueError, TypeError, KeyError) as err:
-                raise CheckpointError(
-                    f"{self.path} is corrupt at line {number} ({err}); the {number - 2} records before it "
-                    f"are whole: to resume from them, cut the file before line {number}; or delete it to "
-                    "start afresh"
-                ) from None
+                raise self._corrupt(number, err) from None
             recovered.records += 1
         return recovered
 
@@ -526,11 +529,7 @@ class Checkpoint:
                     raise _BadRecordError(f"unknown record kind {kind!r}")
                 log.records.append((kind, decoders[kind](record["value"]), end))
             except (ValueError, TypeError, KeyError) as err:
-                raise CheckpointError(
-                    f"{self.path} is corrupt at line {number} ({err}); the {number - 2} records before it "
-                    f"are whole: to resume from them, cut the file before line {number}; or delete it to "
-                    "start afresh"
-                ) from None
+                raise self._corrupt(number, err) from None
         return log
 
     @staticmethod
