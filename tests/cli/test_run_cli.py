@@ -34,6 +34,22 @@ def test_run_from_a_config_file(config_run):
     assert (out / "config.toml").is_file() and "peak moment" in result.output
 
 
+def test_a_spent_catalogue_budget_is_said(tmp_path):
+    """A catalogue cut short by its budget of traced points says so and names the seeds it left."""
+    config = tmp_path / "short.toml"
+    config.write_text(
+        'preset = "reference"\nphi_max_deg = 4.0\nmax_step_deg = 2.0\nbranch_points = 3\n'
+        "catalogue_points = 1\n\n[design]\nmesh_size = 6.0\n"
+    )
+    out = tmp_path / "results"
+    result = runner.invoke(app, ["run", "--config", str(config), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    budget = json.loads((out / "summary.json").read_text())["catalogue_budget"]
+    assert not budget["complete"] and budget["budget"] == 1 and budget["untraced_seeds"]
+    text = " ".join(result.output.split())
+    assert "branch catalogue incomplete" in text and budget["untraced_seeds"][0] in text
+
+
 def test_run_rejects_bad_options(tmp_path):
     """Unknown rest shapes, options of other presets, unknown config keys and bad supports are refused
     with a message."""
@@ -48,6 +64,7 @@ def test_run_rejects_bad_options(tmp_path):
     for args, message in (
         (["--handle", "loose"], "handle must be 'planar' or 'free'"),
         (["--crease-stiffness", "-1"], "crease_stiffness must be ≥ 0"),
+        (["--catalogue-points", "0"], "catalogue_points must be an integer in [1, 100000]"),
         (["--attachment", "clamped", "--crease-stiffness", "1"], "crease springs need pinned creases"),
     ):
         folder = tmp_path / args[1]

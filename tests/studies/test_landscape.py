@@ -195,3 +195,22 @@ def test_a_traced_branch_ends_its_stable_part_at_the_limit_point_where_the_path_
     stable = [p.phi for p in branch.points if p.negative_eigenvalues == 0]
     assert max(stable) <= math.radians(nearest["phi_deg"]) + 1e-9
     assert all(end.startswith(("φ range (", "step budget (", "joins")) for end in branch.ends)
+
+
+def test_the_catalogue_budget_stops_tracing_and_names_the_seeds_it_left(hinge, design):
+    """With a budget of traced points smaller than one branch, the first seed's branch is traced whole and
+    the other seeds are handed back untraced (in order), none lost and none traced; without a budget the
+    same seeds are all traced."""
+    seeds = [_relaxed_seed(hinge, design, s)[2] for s in ("pseudocrease-upper", "pseudocrease-lower")]
+    kwargs = {"max_step_deg": 5.0, "max_points": 4, "mirror": False}
+    untraced: list[Seed] = []
+    budgeted = explore_branches(hinge, seeds, (60.0, 100.0), max_traced_points=1, untraced=untraced, **kwargs)
+    assert len(budgeted) == 1 and budgeted[0].origin == seeds[0].origin
+    assert [s.origin for s in untraced] == [seeds[1].origin]
+    whole: list[Seed] = []
+    full = explore_branches(hinge, seeds, (60.0, 100.0), untraced=whole, **kwargs)
+    assert [b.origin for b in full] == [s.origin for s in seeds] and whole == []
+    assert len(budgeted[0].points) == len(full[0].points)
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(ValueError, match="max_traced_points"):
+            explore_branches(hinge, seeds, (60.0, 100.0), max_traced_points=bad)

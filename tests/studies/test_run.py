@@ -69,6 +69,10 @@ def test_results_folder_is_complete(full_run):
     # the designed state is a stable state of the released handle (M = 0 there by construction)
     [designed] = [d for d in distinct if START_FINDING in d["found_on"]]
     assert designed["branch"] == "0" and designed["phi_deg"] == 0.0 and abs(designed["energy"]) < 1e-9
+    # the catalogue's budget was not spent: complete, its traced points those of the non-image branches
+    budget = summary["catalogue_budget"]
+    traced = sum(b["points"] for b in summary["branch_catalogue"] if not b["origin"].startswith("mirror"))
+    assert budget["complete"] and budget["untraced_seeds"] == [] and budget["traced_points"] == traced > 0
 
 
 def test_quick_skips_the_catalogue_unless_asked():

@@ -393,6 +393,7 @@ def test_a_run_killed_with_sigkill_resumes(small_run, tmp_path):
         ('quick = "yes"', "quick must be true or false, got 'yes'"),
         ('quick = "no"', "quick must be true or false, got 'no'"),
         ("branch_points = -5", r"branch_points must be an integer in \[1, 1000\].*got -5"),
+        ("catalogue_points = 0", r"catalogue_points must be an integer in \[1, 100000\].*got 0"),
         ("fold_fraction = 7", r"fold_fraction must be a number in \(0, 1\).*got 7"),
         ("max_step_deg = 1000", r"max_step_deg must be a number in \(0, 10\] \[deg\], got 1000"),
         ('phi_max_deg = "90"', r"phi_max_deg must be a number in \(0, 360\) \[deg\], got '90'"),

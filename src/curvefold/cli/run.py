@@ -73,6 +73,14 @@ def run(
             show_default="branches, no-branches with --quick",
         ),
     ] = None,
+    catalogue_points: Annotated[
+        int | None,
+        typer.Option(
+            help="Budget of traced points for the whole branch catalogue: no branch is started once it is "
+            "spent, and the run says which seeds it left.",
+            show_default="1000",
+        ),
+    ] = None,
     deflation: Annotated[
         bool | None,
         typer.Option(
@@ -121,6 +129,7 @@ def run(
         ("crease_stiffness", crease_stiffness),
         ("crease_rest_deg", crease_rest),
         ("branches", branches),
+        ("catalogue_points", catalogue_points),
         ("deflation", deflation),
         ("quick", quick),
     )
@@ -188,6 +197,14 @@ def run(
             f"φ = {j['phi_from_deg']:.2f}°, energy released {j['energy_released']:.3f} N·mm"
         )
     console.print(_route_line(summary["route_to_both_folded"]))
+    budget = summary["catalogue_budget"]
+    if budget is not None and not budget["complete"]:
+        console.print(
+            f"[bold yellow]branch catalogue incomplete[/]: its budget of {budget['budget']} traced points "
+            f"was spent ({budget['traced_points']} traced); not traced from: "
+            f"{'; '.join(budget['untraced_seeds'])}. Raise --catalogue-points (into a new --out folder) "
+            "to trace them."
+        )
     console.print(
         f"peak moment {summary['peak_moment']:.2f} N·mm/rad; initial stiffness "
         f"{summary['initial_stiffness']:.1f} N·mm/rad²; {summary['equilibria']} equilibria in "

@@ -176,6 +176,8 @@ def explore_branches(
     on_branch: Callable[[Branch], None] | None = None,
     done: list[Branch] | None = None,
     mirror: bool = True,
+    max_traced_points: int | None = None,
+    untraced: list[Seed] | None = None,
 ) -> list[Branch]:
     """Trace the branches through `seeds` (module docstring).
 
@@ -195,7 +197,14 @@ def explore_branches(
         mirror: where the model is mirror-symmetric (:func:`curvefold.studies.mirror.hinge_mirror`), each
             traced branch's mirror image is added as a branch of its own (module docstring) instead of
             being traced.
+        max_traced_points: the catalogue's budget: no further seed is traced once the branches traced
+            (mirror images not counted, `done` ones counted) hold this many points; None: no budget.
+        untraced: where given, receives the seeds left untraced when the budget ran out (empty when
+            every seed was traced or skipped), so that the caller can say the catalogue is incomplete.
     """
+    budget = max_traced_points
+    if budget is not None and not (isinstance(budget, int) and not isinstance(budget, bool) and budget >= 1):
+        raise ValueError(f"max_traced_points must be a positive integer or None, got {max_traced_points!r}")
     model = hinge.model
     label = labeller(hinge, fold_fraction)
     q_scale = equilibrium_point(model, model.initial_state()).q_scale
@@ -216,7 +225,14 @@ def explore_branches(
     )
     reflection = hinge_mirror(hinge) if mirror else None
     queue = [(seed, 0) for seed in seeds]
+    traced_points = sum(len(b.points) for b in branches if not b.origin.startswith(MIRROR_ORIGIN))
     while queue:
+        if max_traced_points is not None and traced_points >= max_traced_points:
+            # the seeds left, but those on a branch already traced (they would be skipped anyway)
+            left = [s for s, _ in queue if catalogue.holds(s.state, exclude=s.parent) is None]
+            if untraced is not None:
+                untraced.extend(left)
+            break
         seed, depth = queue.pop(0)
         # a seed on a branch already traced (for a switched one: other than the branch it leaves, next to
         # which it starts) would trace that branch again
@@ -235,6 +251,7 @@ def explore_branches(
             reflection=reflection,
         )
         found = [branch]
+        traced_points += len(branch.points)
         catalogue.add(branch)
         if image_states is not None:
             image = _mirrored(
@@ -466,13 +483,16 @@ def _mirrored(
         folds = hinge.fold_angles(state)
         y, z = hinge.handle_translation(state)
         points.append(dataclasses.replace(p, y=y, z=z, folds=folds, label=label(folds), state=state))
-    image = Branch("", f"mirror image of {branch.name}", points, (ends[0], ends[1]))
+    image = Branch("", f"{MIRROR_ORIGIN}{branch.name}", points, (ends[0], ends[1]))
     image.name = f"B{index}: " + "→".join(image.labels)
     image.critical_points = [
         {**c, "segment": c["segment"] - lo} for c in branch.critical_points if lo <= c["segment"] < hi
     ]
     return image
 
+
+# the origin of a branch added as the mirror image of a traced one (followed by that one's name)
+MIRROR_ORIGIN = "mirror image of "
 
 # the catalogue's step budget per side of a branch: renewed while the branch keeps moving in φ, by at
 # least STALL_DEG over the last BUDGET_CHUNK steps (a branch crawling slower, through a cascade of

@@ -59,7 +59,14 @@ from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION
 from curvefold.studies.folded_state import FoldedRest, folded_rest_state
 from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
-from curvefold.studies.landscape import Branch, BranchPoint, Seed, deflated_equilibria, explore_branches
+from curvefold.studies.landscape import (
+    MIRROR_ORIGIN,
+    Branch,
+    BranchPoint,
+    Seed,
+    deflated_equilibria,
+    explore_branches,
+)
 from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint, Recovered
@@ -78,6 +85,11 @@ QUICK_MESH_MM = 3.0
 # the largest steps along a branch [deg] and step budget per direction that a run accepts
 MAX_STEP_DEG = 10.0
 MAX_BRANCH_POINTS = 1000
+# the branch catalogue's budget of traced points (the reference's default run traces 363): a design whose
+# branches wind far more (the long hinge: over 2 400 traced in 35 minutes) gets a catalogue said to be
+# incomplete, with the seeds it left, instead of a run without end
+CATALOGUE_POINTS = 1000
+MAX_CATALOGUE_POINTS = 100_000
 
 
 @dataclass
@@ -99,7 +111,9 @@ class RunOptions:
             ways through its limit points, with branch switching at bifurcations. Default (None): on,
             except with `quick`.
         branch_step_deg, branch_points: largest φ step and step budget per direction of that tracing
-            (None: three crossings of the catalogue's φ range at the largest step, at least 30).
+            (None: renewed while the branch keeps moving, :mod:`curvefold.studies.landscape`).
+        catalogue_points: the whole catalogue's budget of traced points (mirror images not counted): no
+            further seed is traced once it is spent, and the summary lists the seeds left untraced.
         deflation: also search, by deflated Newton, for other equilibria at the angle of each stable
             state (:func:`curvefold.studies.landscape.deflated_equilibria`); slow, off by default.
         perturbations: temporary forces on the driven handle, each a table ``{phi_deg, direction,
@@ -123,6 +137,7 @@ class RunOptions:
     branches: bool | None = None
     branch_step_deg: float = 5.0
     branch_points: int | None = None
+    catalogue_points: int = CATALOGUE_POINTS
     deflation: bool = False
     perturbations: list = field(default_factory=list)
     quick: bool = False
@@ -248,6 +263,7 @@ class _RunSchema(BaseModel):
     branches: bool | None = None
     branch_step_deg: _number(gt=0.0, le=MAX_STEP_DEG) = 5.0
     branch_points: Annotated[int, Field(ge=1, le=MAX_BRANCH_POINTS)] | None = None
+    catalogue_points: Annotated[int, Field(ge=1, le=MAX_CATALOGUE_POINTS)] = CATALOGUE_POINTS
     deflation: bool = False
     perturbations: list[_PerturbationSchema] = []
     quick: bool = False
@@ -269,6 +285,7 @@ ALLOWED = {
     "branches": "true or false",
     "branch_step_deg": f"a number in (0, {MAX_STEP_DEG:g}] [deg]",
     "branch_points": f"an integer in [1, {MAX_BRANCH_POINTS}] (steps per direction)",
+    "catalogue_points": f"an integer in [1, {MAX_CATALOGUE_POINTS}] (traced points in the whole catalogue)",
     "deflation": "true or false",
     "perturbations": "a list of tables {phi_deg, direction, force}",
     "quick": "true or false",
@@ -733,6 +750,7 @@ def run_study(
         if on_branch:
             on_branch(b)
 
+    untraced: list[Seed] = []
     if used.branches:
         catalogue = explore_branches(
             hinge,
@@ -743,6 +761,8 @@ def run_study(
             used.fold_fraction,
             on_branch=record_branch,
             done=branches_done,
+            max_traced_points=used.catalogue_points,
+            untraced=untraced,
         )
     elapsed = time.perf_counter() - started
     timings = {
@@ -807,6 +827,7 @@ def run_study(
         "route_to_both_folded": _route_to_both_folded(rows, path.jumps, stable),
         "branches": sorted({r["branch"] for r in rows}),
         "branch_catalogue": [b.summary() for b in catalogue],
+        "catalogue_budget": _catalogue_budget(used, catalogue, untraced),
         "deflation": deflation,
         "equilibria": len(rows),
         "resumed_from_points": points_before,
@@ -830,6 +851,20 @@ def run_study(
     (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     folder.publish(plan)
     return summary
+
+
+def _catalogue_budget(options: RunOptions, catalogue: list[Branch], untraced: list[Seed]) -> dict | None:
+    """What the catalogue's budget of traced points left out (None without a catalogue): the points it
+    traced, the budget, whether it is complete, and the origins of the seeds it did not trace."""
+    if not options.branches:
+        return None
+    traced = sum(len(b.points) for b in catalogue if not b.origin.startswith(MIRROR_ORIGIN))
+    return {
+        "traced_points": traced,
+        "budget": options.catalogue_points,
+        "complete": not untraced,
+        "untraced_seeds": [s.origin for s in untraced],
+    }
 
 
 # the catalogue traces branches from this angle [deg], below the designed state, so that the branches
