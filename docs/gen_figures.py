@@ -121,13 +121,15 @@ def strip(path: Path = FIGURES / "gen_strip.png") -> None:
     print(f"wrote {path}")
 
 
-def _periods_table(build, name: str, counts: list[int], path: Path, step: float = 4.0) -> None:
-    """Barrier against the number of periods, 3 mm mesh, `curvefold run --quick` steps (or `step` [deg]);
-    a path that cannot be followed is a row saying so."""
+def _periods_table(
+    build, name: str, counts: list[int], path: Path, step: float = 4.0, phi_max: float = 110.0
+) -> None:
+    """Barrier against the number of periods, 3 mm mesh, `curvefold run --quick` steps (or `step` [deg]),
+    the handle driven to `phi_max` [deg] and back; a path that cannot be followed is a row saying so."""
     from curvefold.studies.generalisations import hinge_transition
     from curvefold.studies.physical_path import PathFollowingFailed
 
-    print(f"{name}: 3 mm mesh, {step:g}° steps, φ driven 0 → 110° → 0")
+    print(f"{name}: 3 mm mesh, {step:g}° steps, φ driven 0 → {phi_max:g}° → 0")
     print(
         " n  vertices  stable states φ* [deg] (branch)        folded φ_rest [deg]  barrier [N·mm]  "
         "reverse [N·mm]  time [s]"
@@ -135,7 +137,7 @@ def _periods_table(build, name: str, counts: list[int], path: Path, step: float 
     rows = []
     for n in counts:
         try:
-            r = hinge_transition(build(n_arcs=n, mesh_size=3.0), max_step_deg=step)
+            r = hinge_transition(build(n_arcs=n, mesh_size=3.0), phi_max_deg=phi_max, max_step_deg=step)
         except PathFollowingFailed as err:
             print(f"{n:2}  failed: {err}", flush=True)
             continue
@@ -177,10 +179,11 @@ def periods(
 
 
 def cones(path: Path = FIGURES / "gen_periodic_cones.png") -> None:
-    """Fig. 5B: periodically joined cones, barrier against the number of periods."""
+    """Fig. 5B: periodically joined cones, barrier against the number of periods, driven to 140°: the
+    single cone (n = 1) stays on its one-crease branch past 110° and snaps to the folded one at 128°."""
     from curvefold.designs.presets import periodic_cones
 
-    _periods_table(periodic_cones, "periodic-cones", [1, 2, 3], path)
+    _periods_table(periodic_cones, "periodic-cones", [1, 2, 3], path, phi_max=140.0)
 
 
 def sheet(path: Path = FIGURES / "gen_sheet.png") -> None:

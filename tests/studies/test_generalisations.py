@@ -51,3 +51,10 @@ def test_long_hinge_has_both_stretch_free_states_stable_and_a_barrier_between():
     # turning the handle to switch takes a positive moment, and switching back a negative one
     assert r["switch_moment"] > 0 > r["return_moment"]
     assert any(j["direction"] == "load" and j["to_branch"] == folded["branch"] for j in r["jumps"])
+    # the way back from the folded state does not depend on how far past it the handle was driven: the
+    # same unloading branch below φ_rest, leaving it at the same located limit point
+    further = hinge_transition(long_hinge(n_arcs=1, mesh_size=3.0), phi_max_deg=140.0)
+    assert further["reverse_barrier"] == pytest.approx(r["reverse_barrier"], rel=1e-3)
+    # the moment's minimum is not located, only sampled at the path's points (4° steps apart here, and
+    # not the same points in the two runs)
+    assert further["return_moment"] == pytest.approx(r["return_moment"], rel=1e-2)

@@ -45,7 +45,8 @@ def hinge_transition(
         energy, branch), ``barrier`` [N·mm]: the highest energy on the loading path before it lands on
         the folded state's branch, above the designed state's (None if it never lands there within
         φ_max), ``reverse_barrier`` [N·mm]: the highest energy on the unloading path while it stays on
-        that branch, above the relaxed folded state's (None if unloading never leaves it),
+        that branch below the relaxed folded state's angle (the way back from that state: the path driven
+        past it starts higher), above that state's energy (None if unloading never leaves the branch),
         ``switch_moment`` [N·mm]: the largest moment M on the loading path before it lands there (what
         it takes to switch, turning the handle) and ``return_moment`` [N·mm]: the most negative M on
         the unloading path while on that branch (to switch back; None as the barriers), the
@@ -73,7 +74,8 @@ def hinge_transition(
     )
     reverse = back = None
     if left is not None and folded.energy is not None:
-        on_branch = [r for r in unloading if r["branch"] == branch]
+        rest_deg = folded.phi_rest_deg if folded.phi_rest_deg is not None else math.inf
+        on_branch = [r for r in unloading if r["branch"] == branch and r["phi_deg"] <= rest_deg]
         reverse = max([*(r["energy"] for r in on_branch), left.energy_before]) - folded.energy
         back = min([*(r["moment"] for r in on_branch), left.moment_before])
     return {
