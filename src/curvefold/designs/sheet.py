@@ -130,6 +130,16 @@ class Sheet:
         reasons = self._contacts(folded, poses)
         return Configuration(folded, not reasons, tuple(reasons), poses)
 
+    def walk_poses(self, folded: tuple[bool, ...]) -> tuple[dict[str, np.ndarray], list[str]]:
+        """Each region's pose (4×4, sheet frame) walking the hinges from the fixed region, each folded hinge
+        turning its top region by its stretch-free motion; where two paths disagree the first one found
+        wins, and the disagreements are returned as sentences. A start for a simulation even of a
+        configuration whose poses disagree (its stretch-free verdict says why it is infeasible)."""
+        folded = tuple(bool(f) for f in folded)
+        if len(folded) != len(self.hinges):
+            raise ValueError(f"folded must have one entry per hinge ({len(self.hinges)}), got {len(folded)}")
+        return self._poses(folded)
+
     def _hinge_problems(self, i: int) -> list[str]:
         """Why hinge i cannot fold on its own (its design's failed verdicts), empty when it can."""
         return self._verdicts[i]
