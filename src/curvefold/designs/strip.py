@@ -26,12 +26,17 @@ import math
 from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 from scipy.optimize import least_squares
 
 from curvefold.designs.presets import reference
+from curvefold.geometry.rigid import apply
+
+if TYPE_CHECKING:
+    from curvefold.designs.sheet import Sheet
 
 __all__ = [
     "Strip",
@@ -41,7 +46,10 @@ __all__ = [
     "letter_p",
     "letter_u",
     "polyline_target",
+    "strip_apex",
     "strip_polygon",
+    "strip_sheet",
+    "to_fold_plane",
     "write_strip",
 ]
 
@@ -445,6 +453,111 @@ def design_strip(
         shapely.hausdorff_distance(shapely.LineString(exact), shapely.LineString(target.points))
     )
     return strip
+
+
+def _smoothstep(x: np.ndarray) -> np.ndarray:
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3 - 2 * x)
+
+
+def strip_sheet(strip: Strip) -> Sheet:
+    """The strip as a :class:`~curvefold.designs.sheet.Sheet`: its hinges (each the reference butterfly
+    with its own θ, unsnapped ones included), the rigid segments between them as regions "0" … "n"
+    (region 0 from the strip's start, fixed; region n to its end).
+
+    Hinge i is placed at z_i along the strip; a hinge of sign −1 is also turned by π about the apex
+    line (x = 0, y = R), so that its arc bulges the other way and its fold turns the strip the other way,
+    with the same flat pattern (the butterfly is symmetric in s). The sheet frame is the reference's:
+    the apex line is (0, R, z), the hinge axes along ∓x, the strip's fold plane is the (z, y) plane
+    (:func:`to_fold_plane`). A segment between hinges of opposite signs is printed rigid, not developed:
+    its map bends smoothly from one arc to the other between the two creases (only its contact checks
+    and pictures use it).
+
+    Raises:
+        ValueError: naming `positions` when neighbouring hinges' creases meet at the strip's edges.
+    """
+    from curvefold.designs.sheet import Sheet, SheetHinge
+
+    gaps = strip.segment_gaps()
+    if not np.all(gaps[1:-1] > 0) or gaps[0] <= 0 or gaps[-1] <= 0:
+        raise ValueError(
+            f"positions = {strip.positions.tolist()} is out of range for a sheet: the creases of "
+            f"neighbouring hinges meet (smallest rigid sheet between them {gaps.min():.3g} mm)"
+        )
+    R, L = strip.R, strip.target.length
+    hinges_local = [
+        reference(R=R, theta=float(th), s0=strip.s0, g=strip.g, t=strip.t, mesh_size=strip.g)
+        for th in strip.theta
+    ]
+    lows = [h.lower.flat + [0.0, z] for h, z in zip(hinges_local, strip.positions, strict=True)]
+    highs = [h.upper.flat + [0.0, z] for h, z in zip(hinges_local, strip.positions, strict=True)]
+    s0 = strip.s0
+    n = len(hinges_local)
+    regions = {"0": shapely.Polygon(np.vstack([[[-s0, 0.0], [s0, 0.0]], lows[0][::-1]]))}
+    for k in range(1, n):
+        regions[str(k)] = shapely.Polygon(np.vstack([highs[k - 1], lows[k][::-1]]))
+    regions[str(n)] = shapely.Polygon(np.vstack([highs[-1], [[s0, L], [-s0, L]]]))
+    signs = [float(sg) for sg in strip.signs]
+
+    def region_map(before: float, after: float, z0: float, z1: float):
+        def to_3d(flat: np.ndarray) -> np.ndarray:
+            flat = np.asarray(flat, float)
+            u, z = flat[:, 0], flat[:, 1]
+            sign = before + (after - before) * _smoothstep((z - z0) / max(z1 - z0, 1e-12))
+            return np.column_stack([R * np.sin(u / R), R - sign * R * (1 - np.cos(u / R)), z])
+
+        return to_3d
+
+    maps = {}
+    for k in range(n + 1):
+        before = signs[max(k - 1, 0)]
+        after = signs[min(k, n - 1)]
+        z0 = highs[k - 1][:, 1].max() if k > 0 else 0.0
+        z1 = lows[k][:, 1].min() if k < n else L
+        maps[str(k)] = region_map(before, after, z0, z1)
+    hinges = []
+    for k, (h, z) in enumerate(zip(hinges_local, strip.positions, strict=True)):
+        placement = np.eye(4)
+        if signs[k] < 0:
+            placement[:3, :3] = np.diag([-1.0, -1.0, 1.0])
+            placement[1, 3] = 2 * R
+        placement[2, 3] = z
+        hinges.append(SheetHinge(h, placement, str(k), str(k + 1)))
+    return Sheet(regions, maps, hinges, "0", strip.t, check_size=min(2.0, strip.g / 2))
+
+
+def to_fold_plane(strip: Strip, points: np.ndarray) -> np.ndarray:
+    """Points (m, 3) of the sheet frame of :func:`strip_sheet` in the strip's fold plane (m, 2), as
+    :func:`strip_polygon` draws it (start at the origin along +a): a = z, b = y − R."""
+    p = np.asarray(points, float)
+    return np.column_stack([p[:, 2], p[:, 1] - strip.R])
+
+
+def strip_apex(
+    strip: Strip, sheet: Sheet, poses: dict[str, np.ndarray], folded: tuple[bool, ...], s: np.ndarray
+) -> np.ndarray:
+    """The apex line (flat s = 0) of :func:`strip_sheet`'s `sheet` at arc lengths `s` (m,) [mm] along
+    the strip, as points (m, 3) in the sheet frame: on a segment carried by its region's pose (`poses`,
+    4×4 by region name), on hinge i's panel (z_i − g < s < z_i + g) by its stretch-free map (folded or
+    designed, `folded`) from its bottom region's pose."""
+    s = np.asarray(s, float)
+    out = np.empty((len(s), 3))
+    z = strip.positions
+    panel = np.full(len(s), -1)
+    for i, zi in enumerate(z):
+        panel[(s > zi - strip.g) & (s < zi + strip.g)] = i
+    region = np.searchsorted(z, s)  # region k lies between hinges k − 1 and k
+    for k in np.unique(region[panel < 0]):
+        pick = (panel < 0) & (region == k)
+        flat = np.column_stack([np.zeros(pick.sum()), s[pick]])
+        out[pick] = apply(poses[str(k)], sheet.region_maps[str(k)](flat))
+    for i in np.unique(panel[panel >= 0]):
+        pick = panel == i
+        h = sheet.hinges[i]
+        flat = np.column_stack([np.zeros(pick.sum()), s[pick] - z[i]])
+        local = h.design.panel_map("folded" if folded[i] else "designed")(flat)
+        out[pick] = apply(poses[h.bottom] @ h.placement, local)
+    return out
 
 
 def write_strip(strip: Strip, out: Path) -> dict:

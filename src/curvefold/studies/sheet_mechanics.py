@@ -178,13 +178,15 @@ class SheetModel:
 
 def _axis_angle(rotation: np.ndarray, axis: np.ndarray) -> tuple[float, float]:
     """A rotation (3, 3) as (its angle about `axis` [rad] in (−π, π], the tilt of its own axis from
-    ±`axis` [rad]); a rotation by less than 1e-12 rad is (0, 0)."""
+    ±`axis` [rad]); below 1e-6 rad the tilt is 0 (its axis is round-off)."""
     from scipy.spatial.transform import Rotation
 
     rotvec = Rotation.from_matrix(rotation).as_rotvec()
     angle = float(np.linalg.norm(rotvec))
     if angle < 1e-12:
         return 0.0, 0.0
+    if angle < 1e-6:  # the axis of so small a rotation is round-off: no tilt to speak of
+        return float(rotvec @ np.asarray(axis, float) / np.linalg.norm(axis)), 0.0
     a = np.asarray(axis, float) / np.linalg.norm(axis)
     cosine = float(rotvec @ a) / angle
     signed = math.copysign(angle, cosine)
