@@ -27,13 +27,14 @@ from functools import cached_property
 
 import numpy as np
 import shapely
+import shapely.affinity
 
 from curvefold.designs.design import Design, _mesh_polygon
 from curvefold.geometry.intersections import slab, solid_contact, surface_crossings
 from curvefold.geometry.isometry import InfeasibleStateError
 from curvefold.geometry.rigid import apply, signed_rotation_angle
 
-__all__ = ["Configuration", "Sheet", "SheetHinge", "chain_sheet", "summary_table"]
+__all__ = ["Configuration", "Sheet", "SheetHinge", "chain_crease_pattern", "chain_sheet", "summary_table"]
 
 # poses that agree to this [mm, and rad times the sheet size] are the same
 _POSE_TOL = 1e-6
@@ -316,6 +317,37 @@ def chain_sheet(
         hinges.append(SheetHinge(h, placement, str(k), str(k + 1)))
     maps = dict.fromkeys(regions, surface.to_3d)
     return Sheet(regions, maps, hinges, "0", t, check_size=min(2.0, g / 2))
+
+
+def chain_crease_pattern(sheet: Sheet) -> tuple[list[np.ndarray], list[np.ndarray], list[tuple[str, tuple]]]:
+    """The flat pattern of a :func:`chain_sheet` (one sheet, hinges placed along z): cut outline,
+    creases (two per hinge) and labels, in the pattern's (s, z) [mm], as
+    :meth:`curvefold.designs.strip.Strip.crease_pattern` gives them (for
+    :mod:`curvefold.io.pattern`).
+
+    Raises:
+        ValueError: naming `sheet` when a hinge is placed by more than a translation along z (not a chain
+            cut from one flat sheet).
+    """
+    parts = list(sheet.regions.values())
+    creases, labels = [], []
+    for k, h in enumerate(sheet.hinges):
+        shift = h.placement[:3, 3]
+        if not (np.allclose(h.placement[:3, :3], np.eye(3)) and np.allclose(shift[:2], 0.0)):
+            raise ValueError(
+                f"sheet: hinge {k + 1} is placed by more than a translation along z, so the sheet is not a "
+                "chain cut from one flat sheet (chain_sheet builds those)"
+            )
+        offset = np.array([0.0, shift[2]])
+        parts.append(shapely.affinity.translate(h.design.panel.polygon, 0.0, shift[2]))
+        creases += [h.design.lower.flat + offset, h.design.upper.flat + offset]
+        right = float(np.abs(h.design.lower.flat[:, 0]).max()) + 10.0
+        theta = float(h.design.parameters.get("theta", math.nan))
+        labels.append((f"H{k + 1} θ={theta:.2f}°", (right, float(shift[2]))))
+    outline = shapely.unary_union([p.buffer(1e-6) for p in parts]).buffer(-1e-6)
+    if isinstance(outline, shapely.MultiPolygon):
+        outline = max(outline.geoms, key=lambda g: g.area)
+    return [np.asarray(outline.exterior.coords)], creases, labels
 
 
 def summary_table(sheet: Sheet) -> list[dict]:

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+import shapely
 
 from curvefold.designs.design import Design
 from curvefold.designs.sheet import Sheet
@@ -54,6 +55,7 @@ __all__ = [
     "build_sheet_model",
     "hinge_in_place",
     "relax_configuration",
+    "simulate_sheet",
 ]
 
 CONTACT_NOTE = (
@@ -414,6 +416,22 @@ class SheetRelaxation:
     state: State | None = field(default=None, repr=False)
     sheet_model: SheetModel | None = field(default=None, repr=False)
 
+    def points(self, spacing: float = 2.0) -> np.ndarray:
+        """The relaxed sheet as points (n, 3) [mm] in the sheet frame, for pictures: every panel's mesh
+        vertices and each region's flat polygon sampled every `spacing` mm, carried by its pose."""
+        sm = self.sheet_model
+        sheet = sm.sheet
+        out = [apply(np.linalg.inv(sm.frame), sm.model.positions(self.state))]
+        for name, polygon in sheet.regions.items():
+            x0, y0, x1, y1 = polygon.bounds
+            grid = np.stack(
+                np.meshgrid(np.arange(x0, x1, spacing), np.arange(y0, y1, spacing)), axis=-1
+            ).reshape(-1, 2)
+            inside = grid[shapely.contains_xy(polygon, grid[:, 0], grid[:, 1])]
+            if len(inside):
+                out.append(apply(self.region_poses[name], sheet.region_maps[name](inside)))
+        return np.vstack(out)
+
     def record(self) -> dict:
         """Plain data (no arrays but the poses as lists)."""
         out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("state", "sheet_model")}
@@ -605,3 +623,46 @@ def hinge_in_place(
         "wall_time_s": time.perf_counter() - started,
         "contact": CONTACT_NOTE,
     }
+
+
+def _default_phi_max(design: Design) -> float:
+    """How far to drive a hinge in place [deg]: 40° past its stretch-free fold, at most 170° (as the
+    application presets are driven: the loading path has to go beyond the fold to snap onto it)."""
+    return min(math.degrees(design.states[1].handle_rotation) + 40.0, 170.0)
+
+
+def simulate_sheet(
+    sheet: Sheet,
+    mesh_size: float = 3.0,
+    phi_max_deg: float | None = None,
+    max_step_deg: float = 4.0,
+    on_step=None,
+) -> dict:
+    """Every configuration relaxed (:func:`relax_configuration`) and every hinge driven in place with
+    the others designed (:func:`hinge_in_place`, to `phi_max_deg`, default 40° past its stretch-free
+    fold, at most 170°, and back).
+
+    `on_step(text)` is called before each simulation (progress). Returns ``relaxations`` (the
+    :class:`SheetRelaxation` of each configuration, in :meth:`Sheet.configurations` order) and
+    ``in_place`` (one record per hinge).
+    """
+    n = len(sheet.hinges)
+    relaxations = []
+    for c in sheet.configurations():
+        if on_step:
+            on_step(f"relax {c.label}")
+        relaxations.append(relax_configuration(sheet, c.folded, mesh_size=mesh_size))
+    in_place = []
+    for i in range(n):
+        if on_step:
+            on_step(f"hinge {i + 1} in place")
+        phi = phi_max_deg if phi_max_deg is not None else _default_phi_max(sheet.hinges[i].design)
+        in_place.append(
+            {
+                "phi_max_deg": phi,
+                **hinge_in_place(
+                    sheet, i, (False,) * n, mesh_size, phi_max_deg=phi, max_step_deg=max_step_deg
+                ),
+            }
+        )
+    return {"relaxations": relaxations, "in_place": in_place}
