@@ -66,7 +66,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curvefold.designs.design import Design
-from curvefold.mechanics import Model, State, factorize, smallest_eigenpairs
+from curvefold.mechanics import Model, SingularMatrixError, State, factorize, smallest_eigenpairs
 from curvefold.mechanics.loads import area_load_forces
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.mechanics.rigid_body import FIXED, PRESCRIBED
@@ -327,6 +327,34 @@ class PushSwitch:
         reflected = x - 2.0 * d[:, None] * self.along[None, :]
         return float(np.max(np.linalg.norm(reflected[mirror.vertex_image] - x, axis=1)))
 
+    def mirror_image(self, drive: SwitchDrive, state: State) -> State:
+        """The mirror image of `state` (reflected in the plane half way between the feet, z → −z, which
+        swaps the handles) as a state of the same drive at the same λ: vertex j of the image is the
+        reflection of vertex ``vertex_image[j]``, the director angles map as the held hinge's mirror maps
+        them (:func:`~curvefold.studies.mirror.hinge_mirror`: a rigid motion leaves them as they are),
+        the bottom handle's DOFs are the top one's reflected (u1 → −u1, u2, ψ → −ψ) and back. A load
+        that is its own mirror image (the indenter on the centre, both hands alike) keeps Π, F and
+        the residual's size of the image those of the state."""
+        mirror = self._mirror
+        if mirror is None:
+            raise ValueError("the switch's mesh is not its own mirror image: no mirror image")
+        red = drive.model.reduction
+        n = drive.model.shell.n_vertices
+        x = drive.model.positions(state)
+        d = (x - self.mid) @ self.along
+        reflected = (x - 2.0 * d[:, None] * self.along[None, :])[mirror.vertex_image]
+        z = red.full(state).copy()
+        z[: 3 * n] = reflected.ravel()
+        z[-drive.model.shell.n_edges :] = mirror.edge_sign * drive.model.edge_angles(state)[mirror.edge_image]
+        q = np.zeros(red.n_q)
+        q[: len(red.free_idx)] = (z - red.z_rest)[red.free_idx]
+        p = [drive.model.body_dofs(state, b) for b in drive.bodies]
+        for b in range(2):
+            image = p[1 - b] * np.array([-1.0, 1.0, -1.0])
+            cols = red.body_cols[b]
+            q[cols[cols >= 0]] = image[cols >= 0]
+        return State(q, state.lam, state.refs)
+
     @property
     def _mirror(self):
         if "mirror" not in self._cache:
@@ -411,18 +439,21 @@ def _positive(value, name: str, unit: str) -> float:
     return float(value)
 
 
-def hessian_zero_modes(drive: SwitchDrive, state: State) -> dict:
-    """The inertia of the drive's reduced Hessian at `state` (its "zero" count: the zero-energy modes the
-    supports leave) and its 3 smallest eigenvalues (N/mm for positions, N·mm for angles)."""
+def hessian_zero_modes(drive: SwitchDrive, state: State, k: int = 5) -> dict:
+    """The zero-energy modes the drive's supports leave at `state`: the inertia of its reduced Hessian
+    (negative, zero, positive; where the Hessian is singular to working precision, the zero count is how
+    many of its `k` smallest eigenvalues are within 1e-9·max|H| of zero and the other counts are None)
+    and those `k` eigenvalues (N/mm for positions, N·mm for angles)."""
     H = drive.model.evaluate(state, hessian=True).hessian
-    inertia = factorize(H).inertia
-    values, _ = smallest_eigenpairs(H, k=3)
-    return {
-        "negative": inertia.negative,
-        "zero": inertia.zero,
-        "positive": inertia.positive,
-        "smallest_eigenvalues": sorted(float(v) for v in values),
-    }
+    values, _ = smallest_eigenpairs(H, k=k)
+    values = np.sort(values)
+    try:
+        inertia = factorize(H).inertia
+        counts = {"negative": inertia.negative, "zero": inertia.zero, "positive": inertia.positive}
+    except SingularMatrixError:
+        small = int(np.sum(np.abs(values) <= 1e-9 * abs(H).max()))
+        counts = {"negative": None, "zero": small, "positive": None}
+    return {**counts, "smallest_eigenvalues": [float(v) for v in values]}
 
 
 # ------------------------------------------------------------------------------------------ the loads
@@ -473,7 +504,7 @@ class SwitchLoad:
             (released as the switch comes to rest: the drive does no more work).
         summary: :func:`~curvefold.studies.rig.rig_summary` of the path (snaps, work, energy balance).
         rest: where it comes to rest; start_branch: the branch it started on; switched: it rests in the
-            state the load is for (:attr:`switched`).
+            state the load is for (:attr:`switched`); drive: the model it was pushed on.
         contact_ok: the feet stayed pressed (N ≥ −1e-9 N) and the handles' outer parts above the base
             (≥ −1e-6 mm) at every visited point; worst: the least N [N] and clearance [mm] met.
     """
@@ -491,6 +522,7 @@ class SwitchLoad:
     contact_ok: bool
     worst: dict
     notes: list[str] = field(default_factory=list)
+    drive: SwitchDrive | None = field(default=None, repr=False)
 
     @property
     def switched(self) -> bool:
@@ -664,6 +696,7 @@ def _push(
         ok,
         worst,
         notes,
+        drive,
     )
 
 
