@@ -43,16 +43,27 @@ def strip(
     theta_min: Annotated[float, typer.Option(help="Smallest buildable θ \\[deg] (largest turn).")] = 50.0,
     theta_max: Annotated[float, typer.Option(help="Largest buildable θ \\[deg] (smallest turn).")] = 85.0,
     out: Annotated[Path | None, typer.Option(help="Output folder (default: strip-<target>).")] = None,
+    simulate: Annotated[
+        bool,
+        typer.Option(
+            help="Also relax the whole strip with its hinges snapped: stability, shape error, relaxed turns."
+        ),
+    ] = False,
+    mesh_size: Annotated[float, typer.Option(help="Panel mesh edge length for --simulate \\[mm].")] = 3.0,
 ) -> None:
     """Solve each hinge's θ so that the snapped strip follows the target; write its crease pattern.
 
     Writes pattern.svg/.dxf/.png (true scale), strip.png (target against design, with the error) and
-    strip.json. Exit code 1 when neighbouring hinges' creases overlap in the pattern.
+    strip.json; with --simulate also strip_simulated.png (target, stretch-free and simulated shapes) and
+    the simulation's numbers in strip.json ("simulation"). Exit code 1 when neighbouring hinges' creases
+    overlap in the pattern, or when the simulated strip did not converge or is not stable.
     """
     from curvefold.designs.strip import design_strip, heart, letter_p, letter_u, write_strip
 
-    for name, value in (("size", size), ("R", R), ("s0", s0), ("g", g), ("t", t)):
+    for name, value in (("size", size), ("R", R), ("s0", s0), ("g", g), ("t", t), ("mesh_size", mesh_size)):
         _check_finite(name, value)
+    if not mesh_size > 0:
+        _fail(f"--mesh-size = {mesh_size:g} is out of range: it must be > 0 mm")
     if target in TARGETS:
         if not size > 0:
             _fail(f"--size = {size:g} is out of range: it must be > 0 mm")
@@ -100,9 +111,64 @@ def strip(
     ok = bool(math.isfinite(gaps.min()) and gaps.min() > 0)
     mark = "[green]ok[/]" if ok else "[bold red]FAIL[/]"
     console.print(f"{mark}  rigid sheet between neighbouring hinges' creases: smallest {gaps.min():.3g} mm")
+    folder = out if out is not None else Path(f"strip-{shape.name}")
+    if simulate and ok:
+        ok = _simulate(result, folder, record, mesh_size)
+    elif simulate:
+        console.print("[bold red]not simulated[/]: the pattern's creases overlap")
     console.print(f"wrote {len(record['files'])} files: {', '.join(record['files'])}")
     if not ok:
         raise typer.Exit(code=1)
+
+
+def _simulate(result, folder: Path, record: dict, mesh_size: float) -> bool:
+    """Relax the whole strip, add the numbers to strip.json and draw strip_simulated.png; whether it
+    converged to a stable state in the snapped configuration."""
+    import json
+
+    from curvefold.studies.strip_whole import simulate_strip
+    from curvefold.viz.sheet_figures import plot_strip_simulated
+
+    try:
+        with console.status(f"simulating the whole strip (mesh {mesh_size:g} mm)"):
+            numbers, _, shapes = simulate_strip(result, mesh_size=mesh_size)
+    except ValueError as err:
+        _fail(escape(str(err)))
+    e_sf, e_t = numbers["shape_error_vs_stretch_free"], numbers["shape_error_vs_target"]
+    plot_strip_simulated(
+        folder / "strip_simulated.png",
+        shapes["target"],
+        shapes["stretch_free"],
+        shapes["simulated"],
+        f"{result.target.name}: simulated vs stretch-free max {e_sf['max_mm']:.2f} mm, "
+        f"vs target max {e_t['max_mm']:.2f} mm",
+    )
+    record["simulation"] = numbers
+    record["files"] = sorted({*record["files"], "strip_simulated.png"})
+    (folder / "strip.json").write_text(json.dumps(record, indent=2, ensure_ascii=False))
+    good = bool(numbers["converged"] and numbers["stable"] and numbers["same_configuration"])
+    verdict = (
+        "[green]stable[/]"
+        if good
+        else ("[bold red]did not converge[/]" if not numbers["converged"] else "[bold red]not as snapped[/]")
+    )
+    console.print(
+        f"simulated whole ({numbers['vertices']} vertices, {numbers['wall_time_s']:.0f} s): {verdict}, "
+        f"relaxed configuration {numbers['relaxed_configuration']} (snapped: {numbers['configuration']})"
+    )
+    console.print(
+        f"shape vs stretch-free: max {e_sf['max_mm']:.3g} mm, RMS {e_sf['rms_mm']:.3g} mm; vs target: max "
+        f"{e_t['max_mm']:.3g} mm, RMS {e_t['rms_mm']:.3g} mm (stretch-free on the same samples: max "
+        f"{numbers['stretch_free_error_vs_target_on_segments']['max_mm']:.3g} mm); largest turn difference "
+        f"{numbers['max_turn_difference_deg']:.3g}°"
+    )
+    if not numbers["stretch_free_feasible"]:
+        console.print(
+            "[bold yellow]the stretch-free strip is not a stretch-free sheet[/]: "
+            + escape("; ".join(numbers["stretch_free_reasons"]))
+        )
+    console.print(escape(numbers["contact"]))
+    return good
 
 
 def _read_target(path: Path):
