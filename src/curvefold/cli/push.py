@@ -32,7 +32,18 @@ from curvefold.cli._common import (
 
 LOAD_CHOICES = ("on", "off", "one-handle", "all")
 TABLE_CSV, SUMMARY_JSON, FIGURE_PNG = "push_switch.csv", "summary.json", "push_switch.png"
-CSV_COLUMNS = ("load", "u_mm", "force_N", "push_N", "phi_deg", "stable", "branch", "visited", "energy")
+CSV_COLUMNS = (
+    "load",
+    "u_mm",
+    "force_N",
+    "push_N",
+    "phi_deg",
+    "stable",
+    "branch",
+    "visited",
+    "energy",
+    "asymmetry_mm",
+)
 
 
 @app.command("push-switch")
@@ -48,7 +59,7 @@ def push_switch(
     indenter_radius: Annotated[
         float, typer.Option(help="Radius of the flat indenter on the shell's centre \\[mm].")
     ] = 1.0,
-    step: Annotated[float, typer.Option(help="Largest step of the push \\[mm].")] = 0.25,
+    step: Annotated[float, typer.Option(help="Largest step of the push \\[mm].")] = 0.1,
     weight: Annotated[
         bool, typer.Option("--weight/--no-weight", help="The sheet's weight on (polypropylene, 900 kg/m³).")
     ] = True,
@@ -90,6 +101,7 @@ def push_switch(
     if folder.exists() and not folder.is_dir():
         _fail(f"--out {folder} is a file, not a folder")
     started = time.perf_counter()
+    notes: list[str] = []
     try:
         design = PRESETS["push-switch"](**parameters)
         switch = build_push_switch(design, indenter_radius_mm=indenter_radius, weight=weight)
@@ -100,13 +112,13 @@ def push_switch(
         loads = [push_on(switch, step_mm=step)]
         on = loads[0]
         if load != "on" and on.rest.branch != "2":
-            _run_fail(
+            notes.append(
                 f"the indenter did not switch it on (it rests on branch {on.rest.branch}, φ = "
-                f"{on.rest.phi_deg:.2f}°): there is no on state to push off"
+                f"{on.rest.phi_deg:.2f}°): there is no on state to push off, the off loads are not run"
             )
-        if load in ("off", "all"):
+        elif load in ("off", "all"):
             loads.append(push_off(switch, on.rest, hands=2, step_mm=step))
-        if load in ("one-handle", "all"):
+        if on.rest.branch == "2" and load in ("one-handle", "all"):
             loads.append(push_off(switch, on.rest, hands=1, step_mm=step))
     except (DesignParameterError, ValueError) as err:
         _run_fail(str(err))
@@ -115,7 +127,7 @@ def push_switch(
     elapsed = time.perf_counter() - started
     if load == "on":
         loads = loads[:1]
-    shown = [x for x in loads if load in ("all", x.load)]
+    shown = [x for x in loads if load in ("all", x.load)] or loads[:1]
     folder.mkdir(parents=True, exist_ok=True)
     summary = {
         "preset": "push-switch",
@@ -131,6 +143,7 @@ def push_switch(
         "weight_N": switch.weight,
         "unknowns": switch.rest().model.reduction.n_q,
         "loads": {x.load: x.record() for x in shown},
+        "notes": notes,
         "wall_time_s": elapsed,
     }
     (folder / SUMMARY_JSON).write_text(json.dumps(summary, indent=1, default=float) + "\n")
@@ -138,10 +151,22 @@ def push_switch(
         writer = csv.writer(f)
         writer.writerow(CSV_COLUMNS)
         for x in shown:
-            for p in x.path.points:
+            asymmetry = x.asymmetry or [""] * len(x.path.points)
+            for p, a in zip(x.path.points, asymmetry, strict=True):
                 push = p.force if not x.hands else -p.force / x.hands
                 writer.writerow(
-                    [x.load, p.u, p.force, push, math.degrees(p.phi), p.stable, p.branch, p.visited, p.energy]
+                    [
+                        x.load,
+                        p.u,
+                        p.force,
+                        push,
+                        math.degrees(p.phi),
+                        p.stable,
+                        p.branch,
+                        p.visited,
+                        p.energy,
+                        a,
+                    ]
                 )
     text = ", ".join(f"{k} = {design.parameters[k]:g}" for k in ("R", "theta", "s0", "g", "t", "mesh_size"))
     plot_push_switch(folder / FIGURE_PNG, shown, f"push switch: {text}")
@@ -163,4 +188,6 @@ def push_switch(
         )
         for note in x.notes:
             console.print(f"  note: {note}")
+    for note in notes:
+        console.print(f"[bold]NOTE:[/] {note}")
     console.print(f"wrote {folder}/: {TABLE_CSV}, {SUMMARY_JSON}, {FIGURE_PNG}")

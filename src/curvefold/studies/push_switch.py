@@ -183,8 +183,11 @@ class PushSwitch:
         feet: (2, 3) the bottom and top foot as designed [mm]; along: (3,) unit, along the base from the
             bottom foot to the top one; up: (3,) the base's normal; axis: (3,) the hinge axis.
         reach: L, the handle's reach from its foot to its outer edge in the plane normal to the axis [mm].
-        apex: the panel vertex at the centre of the shell; patch: the indenter's vertices.
-        height: the apex's height above the base as designed [mm].
+        apex: the panel vertex nearest the centre of the shell (its top, half way between the feet; on
+            the mirror plane for a mesh that is its own mirror image), whose slide along the base is held;
+            patch: the indenter's vertices (the panel's, off the creases, within its radius of the
+            centre; the apex at least).
+        height: the shell's top's height above the base as designed [mm].
         weight: the switch's weight [N] (0: left out); weight_forces: (n, 3) it as nodal forces [N].
         bottom, top: the crease vertices.
     """
@@ -368,8 +371,8 @@ def build_push_switch(
     """The switch of `design` on its base (module docstring).
 
     Args:
-        indenter_radius_mm: the indenter's radius [mm]: the panel vertices within it of the apex are
-            pushed (the apex alone when no other is that close).
+        indenter_radius_mm: the indenter's radius [mm]: the panel vertices within it of the shell's
+            centre are pushed (the one nearest the centre when no vertex is that close).
         density: the sheet's density [kg/m³] (polypropylene 900); the handle tabs are of the same sheet.
         weight: False leaves the weight out.
     """
@@ -397,8 +400,13 @@ def build_push_switch(
                 f"the base's {name} direction must lie along a coordinate axis, got {v.round(6)}"
             )
     height_all = (X - feet[0]) @ up
-    apex = int(np.argmax(height_all - 1e-9 * np.abs((X - feet.mean(axis=0)) @ along)))
-    patch = np.flatnonzero(np.linalg.norm(X - X[apex], axis=1) <= radius)
+    # the shell's centre: half way between the feet, on the mid line of the sheet, at its top
+    centre = feet.mean(axis=0) + float(height_all.max()) * up
+    centre += (float(np.mean(X @ axis)) - float(centre @ axis)) * axis
+    off_crease = np.setdiff1d(np.arange(len(X)), np.concatenate([bottom, top]))
+    distance = np.linalg.norm(X[off_crease] - centre, axis=1)
+    apex = int(off_crease[np.argmin(distance)])
+    patch = np.union1d(off_crease[distance <= radius], [apex])
     tabs = tuple(design.surface.to_3d(design.handle_meshes[h.name].vertices) for h in design.handles)
     # from each foot outwards (away from the other foot), in the plane; the two are mirror images
     reach = float(min(np.max((t - feet[b]) @ (along if b else -along)) for b, t in enumerate(tabs)))
@@ -505,6 +513,8 @@ class SwitchLoad:
         summary: :func:`~curvefold.studies.rig.rig_summary` of the path (snaps, work, energy balance).
         rest: where it comes to rest; start_branch: the branch it started on; switched: it rests in the
             state the load is for (:attr:`switched`); drive: the model it was pushed on.
+        asymmetry: per point of `path`, its distance from its mirror image
+            (:meth:`PushSwitch.mirror_defect`, mm; empty for a mesh that is not its own mirror image).
         contact_ok: the feet stayed pressed (N ≥ −1e-9 N) and the handles' outer parts above the base
             (≥ −1e-6 mm) at every visited point; worst: the least N [N] and clearance [mm] met.
     """
@@ -523,6 +533,7 @@ class SwitchLoad:
     worst: dict
     notes: list[str] = field(default_factory=list)
     drive: SwitchDrive | None = field(default=None, repr=False)
+    asymmetry: list[float] = field(default_factory=list)
 
     @property
     def switched(self) -> bool:
@@ -549,6 +560,7 @@ class SwitchLoad:
             "released_at_snaps_Nmm": s["released_at_snaps"],
             "energy_balance_error_Nmm": s["energy_balance_error"],
             "equilibria": len(self.path.points),
+            "largest_asymmetry_mm": max(self.asymmetry, default=None),
             "notes": list(self.notes),
         }
 
@@ -697,6 +709,7 @@ def _push(
         worst,
         notes,
         drive,
+        [switch.mirror_defect(drive, p.state) for p in kept] if switch._mirror is not None else [],
     )
 
 
