@@ -694,6 +694,12 @@ def _push(
             f"least clearance of a handle's outer part {worst['least_clearance_mm']:.3g} mm): the model "
             "holds the feet on the base (a negative force pulls a foot down) and lets the handles through it"
         )
+    below = min(rest.clearance["bottom_handle"], rest.clearance["top_handle"])
+    if below < -1e-6:
+        notes.append(
+            f"at rest a handle's outer part is {-below:.3g} mm into the base (the model holds the feet "
+            "only): on a solid base it rests on that edge instead"
+        )
     return SwitchLoad(
         drive.load,
         hands,
