@@ -217,6 +217,29 @@ def sheet(path: Path = FIGURES / "gen_sheet.png") -> None:
     print(f"wrote {path}")
 
 
+def periods_mesh(sizes: tuple[str, ...] = ("3", "2.25", "1.5")) -> None:
+    """How the one-period long hinge's and the single cone's barriers change under mesh refinement (the
+    period tables are on the 3 mm mesh): the same path at each edge length [mm]."""
+    from curvefold.designs.presets import long_hinge, periodic_cones
+    from curvefold.studies.generalisations import hinge_transition
+
+    print(
+        " design          mesh [mm]  vertices  folded φ_rest [deg]  barrier [N·mm]  reverse [N·mm]  time [s]"
+    )
+    for name, build, phi_max in (
+        ("long-hinge 1", long_hinge, 110.0),
+        ("periodic-cones 1", periodic_cones, 140.0),
+    ):
+        for h in (float(x) for x in sizes):
+            r = hinge_transition(build(n_arcs=1, mesh_size=h), phi_max_deg=phi_max)
+            fmt = lambda x: "—" if x is None else f"{x:.2f}"  # noqa: E731
+            print(
+                f" {name:16}  {h:8g}  {r['vertices']:8}  {fmt(r['folded_state']['phi_rest_deg']):>19}  "
+                f"{fmt(r['barrier']):>14}  {fmt(r['reverse_barrier']):>14}  {r['wall_time_s']:8.0f}",
+                flush=True,
+            )
+
+
 def applications(names: tuple[str, ...] = ("flip-switch", "push-switch", "snap-box", "bench")) -> None:
     """Fig. 5F–H: the application presets at their own meshes, driven 40° past their stretch-free fold
     (at most 170°) and back: the loading path must go beyond the fold to snap onto it."""
