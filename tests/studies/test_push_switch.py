@@ -23,6 +23,7 @@ from curvefold.studies.push_switch import (
 )
 
 MESH = 2.0  # mm: coarse (the 3 mm mesh, two elements across the panel, does not switch on: see the docs)
+STEP = 0.25  # mm: coarse steps (the default 0.1 is for the energy balance's 1 %: tested with it)
 
 
 @pytest.fixture(scope="module")
@@ -37,17 +38,17 @@ def switch(design):
 
 @pytest.fixture(scope="module")
 def on(switch):
-    return push_on(switch)
+    return push_on(switch, step_mm=STEP)
 
 
 @pytest.fixture(scope="module")
 def off(switch, on):
-    return push_off(switch, on.rest, hands=2)
+    return push_off(switch, on.rest, hands=2, step_mm=STEP)
 
 
 @pytest.fixture(scope="module")
 def one(switch, on):
-    return push_off(switch, on.rest, hands=1)
+    return push_off(switch, on.rest, hands=1, step_mm=STEP)
 
 
 def _size(switch) -> float:
@@ -138,7 +139,7 @@ def test_on_state_is_the_relaxed_folded_state_of_the_held_hinge():
     the discretisation (1 % at 2 mm, 7e-5 at 1 mm; the relative rotation agrees to 1e-3° on both)."""
     design = push_switch(mesh_size=1.0)
     switch = build_push_switch(design, weight=False)
-    on = push_on(switch)
+    on = push_on(switch, step_mm=STEP)
     rest = folded_rest_state(design)
     assert on.switched and on.rest.stable and on.rest.branch == "2"
     assert on.rest.phi_deg == pytest.approx(rest.phi_rest_deg, abs=1e-3)
@@ -155,9 +156,9 @@ def test_on_state_is_the_relaxed_folded_state_of_the_held_hinge():
 def test_drive_work_is_the_energy_stored_plus_the_energy_released(switch, on):
     """∫F du along the visited path (trapezoidal) = Π(let go) − Π(start) + the snaps' releases (the
     identity dΠ/du = ∂Π/∂u = F along a branch of equilibria, and a jump at fixed u doing no work), to the
-    quadrature's error: within 1 % of the work for the push on (its default step) and off (0.1 mm steps:
+    quadrature's error: within 1 % of the work for the push on (0.25 mm steps) and off (the default 0.1 mm:
     the push off rises to its peak within 0.5 mm, which 0.25 mm steps sample too coarsely for 1 %)."""
-    for load in (on, push_off(switch, on.rest, hands=2, step_mm=0.1)):
+    for load in (on, push_off(switch, on.rest, hands=2)):
         s = load.summary
         assert s["machine_work"] > 0
         assert abs(s["energy_balance_error"]) < 0.01 * s["machine_work"], (

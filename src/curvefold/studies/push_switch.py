@@ -722,7 +722,7 @@ def _push(
 def push_on(
     switch: PushSwitch,
     travel_mm: float | None = None,
-    step_mm: float = 0.25,
+    step_mm: float = 0.1,
     tol_mm: float = 0.01,
     on_point: Callable[[RigPoint], None] | None = None,
 ) -> SwitchLoad:
@@ -772,7 +772,7 @@ def push_off(
     switch: PushSwitch,
     on: SwitchRest,
     hands: int = 2,
-    step_mm: float = 0.25,
+    step_mm: float = 0.1,
     tol_mm: float = 0.01,
     on_point: Callable[[RigPoint], None] | None = None,
 ) -> SwitchLoad:
