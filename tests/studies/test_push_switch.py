@@ -179,6 +179,29 @@ def test_the_paper_loads(on, off, one):
     assert not one.switched and one.rest.stable and one.rest.branch != "0"
 
 
+def test_one_hand_tips_the_switch_as_a_seesaw(switch, one):
+    """Pushing one handle alone, the base's force on the other foot is the statics of a seesaw about the
+    pushed foot (moments in the plane, about the hinge axis): the hand's couple M = F·L against the
+    weight's moment, N_free·d = M − Σ w_i (z_i − z_pushed), d the feet's distance. The hand's couple
+    outweighs the weight's (2 mN) from the first step, so the free foot is pulled: on a base that only
+    pushes, it lifts and the switch tips about the pushed foot. Said in the load's notes."""
+    drive = one.drive
+    w = -switch.weight_forces @ switch.up
+    for p in one.path.visited()[1:4]:
+        r = switch.reactions(drive, p.state)
+        feet = [
+            switch.feet[b] + drive.model.body_dofs(p.state, drive.bodies[b])[0] * switch.along
+            for b in range(2)
+        ]
+        d = float((feet[1] - feet[0]) @ switch.along)
+        z = (drive.model.positions(p.state) - feet[1]) @ switch.along
+        assert r["N_bottom"] * d == pytest.approx(drive.moment(p.state) - float(w @ z), rel=1e-6)
+        assert r["N_bottom"] < 0
+    assert one.worst["first_pulled"]["foot"] == "bottom_foot"
+    assert one.worst["first_pulled"]["u_mm"] == pytest.approx(one.path.visited()[1].u)
+    assert any("lift off" in n for n in one.notes)
+
+
 def test_bad_inputs_name_the_parameter(design, switch, on):
     with pytest.raises(ValueError, match="indenter_radius_mm"):
         build_push_switch(design, indenter_radius_mm=0.0)

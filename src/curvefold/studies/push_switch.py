@@ -616,14 +616,26 @@ class _LetGo(Exception):  # noqa: N818  (the drive lets go: a signal, not an err
     pass
 
 
-def _contacts(switch: PushSwitch, drive: SwitchDrive, points: list[RigPoint]) -> tuple[bool, dict]:
-    n_min, c_min = [math.inf, math.inf], math.inf
+def _contacts(
+    switch: PushSwitch, drive: SwitchDrive, points: list[RigPoint], push: Callable[[RigPoint], float]
+) -> tuple[bool, dict]:
+    """Whether the feet stay pressed and the handles' outer parts above the base at every point; the
+    least normal force on each foot, the least clearance, and the first point where a foot is pulled
+    (its u [mm] and the push there [N]; None: never)."""
+    n_min, c_min, first = [math.inf, math.inf], math.inf, None
     for p in points:
         r = switch.reactions(drive, p.state)
         n_min = [min(n_min[0], r["N_bottom"]), min(n_min[1], r["N_top"])]
+        if first is None and min(r["N_bottom"], r["N_top"]) < -1e-9:
+            foot = "bottom_foot" if r["N_bottom"] < r["N_top"] else "top_foot"
+            first = {"foot": foot, "u_mm": p.u, "push_N": push(p)}
         c = switch.clearance(drive, p.state)
         c_min = min(c_min, c["bottom_handle"], c["top_handle"])
-    worst = {"least_normal_N": {"bottom_foot": n_min[0], "top_foot": n_min[1]}, "least_clearance_mm": c_min}
+    worst = {
+        "least_normal_N": {"bottom_foot": n_min[0], "top_foot": n_min[1]},
+        "least_clearance_mm": c_min,
+        "first_pulled": first,
+    }
     return min(n_min) >= -1e-9 and c_min >= -1e-6, worst
 
 
@@ -684,7 +696,7 @@ def _push(
         release_from = let_go.state
     path = RigPath(kept, snaps)
     rest = _rest(switch, drive, release_from, label)
-    ok, worst = _contacts(switch, drive, kept)
+    ok, worst = _contacts(switch, drive, kept, push)
     summary = rig_summary(drive, path)
     peak = max(kept, key=push)
     if not ok:
@@ -694,6 +706,13 @@ def _push(
             f"least clearance of a handle's outer part {worst['least_clearance_mm']:.3g} mm): the model "
             "holds the feet on the base (a negative force pulls a foot down) and lets the handles through it"
         )
+        pulled = worst["first_pulled"]
+        if pulled is not None:
+            notes.append(
+                f"the {pulled['foot'].replace('_', ' ')} is first pulled at u = {pulled['u_mm']:.4g} mm, the "
+                f"push then {pulled['push_N']:.3g} N: from there on it would lift off the base (the switch "
+                "tipping about the other foot), which the model does not follow"
+            )
     below = min(rest.clearance["bottom_handle"], rest.clearance["top_handle"])
     if below < -1e-6:
         notes.append(
