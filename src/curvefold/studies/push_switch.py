@@ -60,7 +60,6 @@ import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
-from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -96,7 +95,6 @@ __all__ = [
     "push_on",
 ]
 
-Load = Literal["on", "off", "one-handle"]
 LOADS = ("on", "off", "one-handle")
 BOTTOM, TOP = 0, 1
 
@@ -119,8 +117,9 @@ class SwitchDrive:
     rotation φ, the fold state through the held hinge).
 
     Attributes:
-        switch: the switch; load: "on", "off", "one-handle" or "rest" (nothing prescribed: the switch let
-            go); model: its mechanics model; bodies: (bottom, top) foot bodies; options: the drive's steps.
+        switch: the switch; load: "on", "off", "one-handle", "rest" (nothing prescribed: the switch let
+            go) or "free" (nothing held either: for reactions); model: its mechanics model; bodies:
+            (bottom, top) foot bodies; options: the drive's steps.
         hands: how many hands push (1, 2; 0 for the indenter and at rest).
     """
 
@@ -217,7 +216,7 @@ class PushSwitch:
         handles' rotation ψ = λ·travel/L from the designed pose; "rest": nothing prescribed; "free": not
         even the feet and the centre held, for reactions)."""
         if load not in (*LOADS, "rest", "free"):
-            raise ValueError(f"load must be one of {', '.join(LOADS)}, got {load!r}")
+            raise ValueError(f"load must be one of {', '.join((*LOADS, 'rest', 'free'))}, got {load!r}")
         key = (load, travel)
         if key in self._cache:
             d = self._cache[key]
@@ -367,7 +366,7 @@ class PushSwitch:
 
 def build_push_switch(
     design: Design, indenter_radius_mm: float = 1.0, density: float = 900.0, weight: bool = True
-):
+) -> PushSwitch:
     """The switch of `design` on its base (module docstring).
 
     Args:
