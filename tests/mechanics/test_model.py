@@ -196,3 +196,22 @@ def test_axis_body_is_the_planar_body_when_its_extra_dofs_are_held(rng):
     np.testing.assert_allclose(twist @ tilted, tilted, atol=1e-14)
     assert np.arccos((np.trace(twist) - 1) / 2) == pytest.approx(psi, rel=1e-12)
     assert np.linalg.norm(tilted - free.axis) > 0.1
+
+
+def test_a_planar_body_translates_along_the_plane_basis_it_is_given(rng):
+    """With plane_basis (e1, e2) the planar body's u1, u2 move its points along e1 and e2 exactly; the
+    rotation is unchanged; a basis not orthonormal or not normal to the axis is refused."""
+    axis, centre = np.array([0.0, 0.0, 2.0]), np.array([1.0, 2.0, -0.5])
+    e1 = np.array([np.cos(0.3), np.sin(0.3), 0.0])
+    e2 = np.array([-np.sin(0.3), np.cos(0.3), 0.0])
+    default, based = PlanarRigidBody(axis, centre), PlanarRigidBody(axis, centre, plane_basis=(e1, e2))
+    X = rng.standard_normal((5, 3))
+    ref = based.initial_ref()
+    moved = based.positions([0.7, -0.2, 0.9], X, ref) - based.positions([0.0, 0.0, 0.9], X, ref)
+    np.testing.assert_allclose(moved, np.tile(0.7 * e1 - 0.2 * e2, (5, 1)), atol=1e-14)
+    np.testing.assert_allclose(
+        based.positions([0.0, 0.0, 0.9], X, ref), default.positions([0.0, 0.0, 0.9], X, ref), atol=1e-14
+    )
+    for bad in ((e1, e1), (2 * e1, e2), (e1, [0.0, 0.0, 1.0])):
+        with pytest.raises(ValueError, match="plane_basis must be two orthonormal directions"):
+            PlanarRigidBody(axis, centre, plane_basis=bad)

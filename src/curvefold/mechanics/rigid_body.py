@@ -159,11 +159,31 @@ class PlanarRigidBody(_AxisBody):
     ----------
     axis: (3,) rotation axis direction (normalised here).
     center: (3,) a point on the rotation axis (rest position) [mm].
+    plane_basis: the directions (e1, e2), each (3,), of the translations u1 and u2: orthonormal and normal
+        to the axis (e.g. along the ground and up from it, so that u2 is a gap); default: any such pair.
     """
 
     n_dofs = 3
     dof_names = ("u1", "u2", "psi")
     psi_index = 2
+
+    def __init__(
+        self,
+        axis: ArrayLike,
+        center: ArrayLike,
+        name: str | None = None,
+        plane_basis: tuple[ArrayLike, ArrayLike] | None = None,
+    ) -> None:
+        super().__init__(axis, center, name)
+        if plane_basis is not None:
+            e1, e2 = (np.asarray(e, dtype=float).reshape(3) for e in plane_basis)
+            gram = np.array([[e1 @ e1, e1 @ e2, e1 @ self.axis], [e2 @ e1, e2 @ e2, e2 @ self.axis]])
+            if not np.allclose(gram, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], atol=1e-9):
+                raise ValueError(
+                    "plane_basis must be two orthonormal directions normal to the axis, got "
+                    f"{e1.tolist()} and {e2.tolist()}"
+                )
+            self.e1, self.e2 = e1, e2
 
     def transform(self, p, X, ref):
         R = axis_angle_matrix(jnp.asarray(self.axis), p[2])

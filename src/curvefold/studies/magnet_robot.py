@@ -115,20 +115,10 @@ NDFEB_REMANENCE_T, NDFEB_DENSITY = 1.3, 7500.0
 MU0 = 4e-7 * math.pi
 
 
-class _FootBody(PlanarRigidBody):
-    """A handle in the plane normal to the hinge axis, its reference point its foot and its translations
-    along the ground (u1) and normal to it (u2)."""
-
-    def __init__(self, axis: ArrayLike, foot: ArrayLike, along: ArrayLike, up: ArrayLike, name: str) -> None:
-        super().__init__(axis, foot, name)
-        self.e1 = np.asarray(along, float)
-        self.e2 = np.asarray(up, float)
-
-
 @dataclass
 class _ContactModel:
     model: Model
-    bodies: tuple[_FootBody, _FootBody]
+    bodies: tuple[PlanarRigidBody, PlanarRigidBody]  # each a handle, its reference point its foot
     contacts: tuple[str, str]
     edges: frozenset = frozenset()  # the panel's edge vertices in contact (edge_contact)
 
@@ -392,7 +382,7 @@ def build_free_robot(
         for b, (verts, magnet, name) in enumerate(
             ((bottom_v, bottom, "bottom_handle"), (top_v, top, "top_handle"))
         ):
-            body = _FootBody(axis, feet[b], along, up, name)
+            body = PlanarRigidBody(axis, feet[b], name, plane_basis=(along, up))
             body.status[:2] = {STICK: (FIXED, FIXED), SLIDE: (FREE, FIXED), OFF: (FREE, FREE)}[contacts[b]]
             model.attach(body, verts)
             if magnet_on[b]:

@@ -65,7 +65,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curvefold.designs.design import Design
-from curvefold.mechanics import Model, SingularMatrixError, State, factorize, smallest_eigenpairs
+from curvefold.mechanics import (
+    Model,
+    PlanarRigidBody,
+    SingularMatrixError,
+    State,
+    factorize,
+    smallest_eigenpairs,
+)
 from curvefold.mechanics.loads import area_load_forces
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.mechanics.rigid_body import FIXED, PRESCRIBED
@@ -78,7 +85,7 @@ from curvefold.studies.hinge import (
     load_derivative,
     panel_shell,
 )
-from curvefold.studies.magnet_robot import G, _FootBody
+from curvefold.studies.magnet_robot import G
 from curvefold.studies.mirror import hinge_mirror
 from curvefold.studies.physical_path import equilibrium_at
 from curvefold.studies.rig import RigPath, RigPoint, RigSnap, rig_path, rig_summary
@@ -225,7 +232,8 @@ class PushSwitch:
         model = Model(panel_shell(self.design, Supports()))
         bodies = []
         for b, verts in enumerate((self.bottom, self.top)):
-            body = _FootBody(self.axis, self.feet[b], self.along, self.up, ("bottom_handle", "top_handle")[b])
+            name = ("bottom_handle", "top_handle")[b]
+            body = PlanarRigidBody(self.axis, self.feet[b], name, plane_basis=(self.along, self.up))
             if load != "free":
                 body.status[1] = FIXED  # the foot on the base
             model.attach(body, verts)
