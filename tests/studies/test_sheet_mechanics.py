@@ -65,6 +65,18 @@ def test_a_chain_relaxes_to_its_hinges_own_folded_states():
     assert relaxed.energy <= total * (1 + 1e-9)
 
 
+def test_a_shallow_hinge_counts_folded_by_its_turn():
+    """θ = 85° (a 20° turn): relaxed, its creases fold less than two thirds of their stretch-free folds
+    (fold state "0"), yet it rests at the lone hinge's φ* near 20°: the sheet calls it folded."""
+    sheet = chain_sheet([85.0], s0=15.0)
+    relaxed = relax_configuration(sheet, (True,), mesh_size=MESH)
+    lone = folded_rest_state(dataclasses.replace(sheet.hinges[0].design, mesh_size=MESH))
+    (hinge,) = relaxed.hinges
+    assert hinge["fold_state"] == lone.branch == "0"
+    assert hinge["rotation_deg"] == pytest.approx(lone.phi_rest_deg, abs=0.01)
+    assert relaxed.relaxed_configuration == "F" and relaxed.same_configuration and relaxed.stable
+
+
 def test_the_sheet_model_is_invariant_under_rigid_motions():
     """The stretch-free start of DF moved rigidly stores the same energy, equal to the lone folded
     hinge's at its stretch-free start; at the stress-free DD start the Hessian of the unheld sheet

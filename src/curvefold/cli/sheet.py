@@ -191,6 +191,12 @@ def sheet(
     if simulation is not None:
         for h in simulation["in_place"]:
             fmt = lambda x: "—" if x is None else f"{x:.2f}"  # noqa: E731
+            if not h["completed"]:
+                console.print(
+                    f"[bold red]hinge {h['hinge']} in place: the path stopped[/] at "
+                    f"{h['phi_reached_deg']:.1f}° at most ({escape(h['failure'])}); the numbers below are "
+                    "of the part traced"
+                )
             console.print(
                 f"hinge {h['hinge']} in place (others designed, driven to {h['phi_max_deg']:g}° and back): "
                 f"first barrier {fmt(h['first_barrier'])} N·mm, barrier to folded {fmt(h['barrier'])} N·mm, "

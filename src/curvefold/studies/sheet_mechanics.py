@@ -21,7 +21,9 @@ stretched, and the minimiser finds where the sheet comes to rest.
 
 Each hinge's fold state is measured as the single hinge's branches are named
 (:mod:`curvefold.studies.branch_names`): a crease counts as folded from two thirds of its stretch-free
-fold; "0" is designed (D), "2" folded (F), "1"/"1'" one crease only. Contact is not modelled: a relaxed
+fold; "2" is folded (F), "1"/"1'" one crease only, and "0" designed (D) unless the hinge has turned
+nearer its folded rotation than its designed one (a shallow hinge spreads its folds beyond the faces
+along its creases: :meth:`SheetModel.hinge_letter`). Contact is not modelled: a relaxed
 state may pass one part through another; the stretch-free verdict's collision reasons are reported with
 it.
 """
@@ -40,12 +42,21 @@ import shapely
 from curvefold.designs.design import Design
 from curvefold.designs.sheet import Sheet
 from curvefold.geometry.rigid import apply, fit_rigid_motion
-from curvefold.mechanics import Material, Model, PlanarRigidBody, Probe, RigidBody, Shell, State
+from curvefold.mechanics import (
+    Material,
+    Model,
+    NewtonDidNotConverge,
+    PlanarRigidBody,
+    Probe,
+    RigidBody,
+    Shell,
+    State,
+)
 from curvefold.mechanics.linalg import SingularMatrixError, factorize
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, fold_label
 from curvefold.studies.hinge import HingeModel, _CreaseFaces, crease_vertices
-from curvefold.studies.physical_path import physical_path
+from curvefold.studies.physical_path import PathFollowingFailed, PhysicalPath, physical_path
 from curvefold.studies.run import _row, _stable_states, distinct_stable_states
 
 __all__ = [
@@ -168,6 +179,24 @@ class SheetModel:
         """Hinge j's fold state: "0" designed, "2" folded, "1"/"1'" its top/bottom crease alone."""
         d = self.designs[j]
         return fold_label(self.hinge_folds(state, j), d.lower.name, d.upper.name, self._thresholds[j])
+
+    def hinge_letter(self, state: State, j: int) -> str:
+        """Hinge j's configuration letter: "F" folded, "D" designed, "(1)" / "(1')" one crease only.
+
+        From its fold state (:meth:`hinge_label`): "2" is F, "1"/"1'" stay as they are; "0" (neither
+        crease folded to two thirds of its stretch-free fold) is F when the hinge has turned nearer its
+        stretch-free folded rotation than its designed one, else D — a shallow hinge relaxes with its
+        folds spread beyond the faces along its creases (θ = 85°, s0 = 15 mm: 14.5° of 25.1° at each
+        crease, 58 %, while it turns 18.3° of 20°), which the fold fraction alone calls designed."""
+        label = self.hinge_label(state, j)
+        if label == "2":
+            return "F"
+        if label != "0":
+            return f"({label})"
+        angle, _ = self.hinge_rotation(state, j)
+        folded = self.designs[j].states[1].handle_rotation
+        folded = folded - 2 * math.pi if folded > math.pi else folded
+        return "F" if abs(angle - folded) < abs(angle) else "D"
 
     def hinge_energies(self, state: State) -> list[tuple[float, float]]:
         """(U_S, U_B) [N·mm] of each hinge's panel."""
@@ -385,8 +414,8 @@ class SheetRelaxation:
         hinges: per hinge: stretching, bending, rotation_deg (top region turned about the hinge axis,
             (−180, 180]), tilt_deg (of that rotation's axis), stretch_free_rotation_deg (of its start),
             folds_deg (per crease), fold_state ("0", "1", "1'", "2").
-        relaxed_configuration: the hinges' fold states as a label ("D" for "0", "F" for "2", the state
-            in brackets otherwise); same_configuration: whether it is `configuration`.
+        relaxed_configuration: the hinges' letters (:meth:`SheetModel.hinge_letter`: "D", "F", or the
+            one-crease state in brackets); same_configuration: whether it is `configuration`.
         region_poses: each region's relaxed pose (4×4) in the sheet frame.
         vertices, wall_time_s: mesh size and time.
         contact: the note that contact is not modelled.
@@ -440,10 +469,6 @@ class SheetRelaxation:
         return out
 
 
-def _label(states: list[str]) -> str:
-    return "".join({"0": "D", "2": "F"}.get(s, f"({s})") for s in states)
-
-
 def relax_configuration(
     sheet: Sheet,
     folded: tuple[bool, ...],
@@ -483,7 +508,7 @@ def relax_configuration(
     for j in range(len(sheet.hinges)):
         angle, tilt = sm.hinge_rotation(state, j)
         label = sm.hinge_label(state, j)
-        labels.append(label)
+        labels.append(sm.hinge_letter(state, j))
         d = sm.designs[j]
         sf = d.states[1].handle_rotation if verdict.folded[j] else 0.0
         sf = sf - 2 * math.pi if sf > math.pi else sf
@@ -499,7 +524,7 @@ def relax_configuration(
                 "fold_state": label,
             }
         )
-    relaxed = _label(labels)
+    relaxed = "".join(labels)
     inverse = np.linalg.inv(sm.frame)
     return SheetRelaxation(
         verdict.label,
@@ -550,14 +575,23 @@ def hinge_in_place(
         ``switch_moment``, ``return_moment``, ``jumps`` — and ``first_barrier`` [N·mm] (highest energy on
         loading before its first snap onto another branch, above the start; None without one),
         ``configuration`` (every hinge's fold state, "D"/"F"/"(1)", at the start, at φ_max and at the
-        end), vertices, wall time.
-        Energies are the whole sheet's.
+        end), vertices, wall time. A path that stops (the continuation fails) is not raised: ``completed``
+        is then False, ``failure`` says why and ``phi_reached_deg`` how far it got; everything else is
+        of the part traced. Energies are the whole sheet's.
     """
     started = time.perf_counter()
     hinge = sheet_hinge_model(sheet, i, configuration, mesh_size, phi_max_deg)
     sm = hinge.sheet_model
     targets = [phi_max_deg, 0.0] if back else [phi_max_deg]
-    path = physical_path(hinge, targets, phi_tol_deg=phi_tol_deg, max_step_deg=max_step_deg)
+    path = PhysicalPath()
+    failure = None
+    try:
+        physical_path(hinge, targets, phi_tol_deg=phi_tol_deg, max_step_deg=max_step_deg, resume=path)
+    except (PathFollowingFailed, MinimizationDidNotConverge, NewtonDidNotConverge) as err:
+        # what was traced before it stopped is kept and reported, with the reason
+        failure = f"{type(err).__name__}: {str(err).splitlines()[0]}"
+    if not path.points:
+        raise ValueError(f"hinge {i + 1} in place: no start state ({failure})")
     rows = [_row(hinge, p) for p in path.points]
     stable = distinct_stable_states(_stable_states(rows))
     branch = "2"
@@ -591,10 +625,13 @@ def hinge_in_place(
     at_max = max((p for p in path.points if p.direction == "load"), key=lambda p: p.phi)
 
     def others(state: State) -> str:
-        return _label([sm.hinge_label(state, j) for j in range(len(sheet.hinges))])
+        return "".join(sm.hinge_letter(state, j) for j in range(len(sheet.hinges)))
 
     return {
         "hinge": i + 1,
+        "completed": failure is None,
+        "failure": failure,
+        "phi_reached_deg": math.degrees(max(p.phi for p in path.points)),
         "configuration": {
             "start": others(path.points[0].state),
             "at_phi_max": others(at_max.state),
