@@ -125,8 +125,9 @@ def test_the_sheet_model_is_invariant_under_rigid_motions():
 
 def test_hinges_joining_the_same_regions_fold_together_or_not_at_all():
     """DD and FF relax to themselves, stable, without stretching beyond the lone hinges'; DF and FD
-    have no stretch-free start (one panel starts torn along its top crease) and relax elsewhere or
-    stretched; driven in place from DD one hinge carries the other with it, at a larger barrier."""
+    have no stretch-free start (one panel starts stretched between its two regions) and relax
+    elsewhere, both hinges alike, or stretched; driven in place from DD one hinge carries the other
+    with it, at a larger barrier."""
     sheet = _parallel_pair()
     results = {
         r.configuration: r
@@ -143,10 +144,12 @@ def test_hinges_joining_the_same_regions_fold_together_or_not_at_all():
     for label in ("DF", "FD"):
         r = results[label]
         assert not r.feasible and any("interact" in reason for reason in r.reasons)
-        assert r.start_stretching > 1e3 * ff.energy  # torn
+        assert r.start_stretching > 1e3 * ff.energy  # the disagreeing panel starts stretched
         assert r.converged, r.message
         clean = r.same_configuration and r.stretching <= 2 * ff.stretching
         assert not clean, r
+        # wherever it comes to rest, the two hinges are in the same fold state: they moved together
+        assert r.hinges[0]["fold_state"] == r.hinges[1]["fold_state"], r.hinges
 
     pair = hinge_in_place(sheet, 0, (False, False), MESH, phi_max_deg=PHI_MAX, max_step_deg=STEP, back=False)
     lone = _lone_first_snap()

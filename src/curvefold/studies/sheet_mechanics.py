@@ -15,9 +15,10 @@ restricts the fold measurement to the driven panel's faces).
 The start is the configuration's stretch-free state: each region placed by
 :meth:`Sheet.walk_poses <curvefold.designs.sheet.Sheet.walk_poses>`, each panel by its hinge's designed
 or stretch-free folded map from its bottom region; the crease vertices always sit where their region
-puts them. Where two hinges join the same regions and only one is folded the poses disagree: that panel
-then starts torn at its top crease (its vertices there carried by the region the first path placed),
-stretched, and the minimiser finds where the sheet comes to rest.
+puts them. Where two hinges join the same regions and only one is folded the poses disagree: the
+panel that disagrees then starts as a blend, across it, of its state carried by its bottom region and
+the same state carried by its top region (as the first path placed it), stretched, and the minimiser
+finds where the sheet comes to rest.
 
 Each hinge's fold state is measured as the single hinge's branches are named
 (:mod:`curvefold.studies.branch_names`): a crease counts as folded from two thirds of its stretch-free
@@ -224,6 +225,17 @@ def _axis_angle(rotation: np.ndarray, axis: np.ndarray) -> tuple[float, float]:
     return float(signed - 2 * math.pi if signed > math.pi else signed), math.acos(min(1.0, abs(cosine)))
 
 
+def _across(design: Design, flat: np.ndarray) -> np.ndarray:
+    """How far across the panel each flat point (n, 2) lies (n,): 0 on the bottom crease, 1 on the top
+    one, linear in the pattern's second coordinate between the creases at the point's first."""
+    curves = []
+    for crease in (design.lower, design.upper):
+        order = np.argsort(crease.flat[:, 0])
+        curves.append(np.interp(flat[:, 0], crease.flat[order, 0], crease.flat[order, 1]))
+    low, high = curves
+    return np.clip((flat[:, 1] - low) / np.where(np.abs(high - low) > 1e-12, high - low, 1.0), 0.0, 1.0)
+
+
 def _designs(sheet: Sheet, mesh_size: float | None) -> list[Design]:
     if mesh_size is None:
         return [h.design for h in sheet.hinges]
@@ -300,10 +312,16 @@ def build_sheet_model(
         local = d.states[1].handle_poses[d.handles[1].name] if folded[j] else np.eye(4)
         top_pose = start_poses[hinge.top] @ hinge.placement
         if np.abs(to_model @ local - top_pose).max() > 1e-9 * max(1.0, np.abs(top_pose[:3, 3]).max()):
-            # the poses disagree: the top crease's vertices sit where their region puts them, the panel
-            # torn along it (elsewhere the panel map's own crease points are kept: they differ from the
-            # region's by the mesh's round-off off the crease plane, ~1e-5 mm)
+            # the poses disagree: the panel's state carried by its bottom region and the same state
+            # carried by its top region, blended across the panel from the bottom crease to the top one,
+            # so that the crease vertices sit where their regions put them and the mismatch is spread
+            # over the panel, not torn along one row of faces (elsewhere the panel map's own crease
+            # points are kept: they differ from the region's by the mesh's round-off, ~1e-5 mm)
+            from_top = apply(top_pose @ np.linalg.inv(local), points)
+            w = _across(d, mesh.vertices)[:, None]
+            placed = (1.0 - w) * placed + w * from_top
             placed[t] = apply(top_pose, designed[t])
+            placed[b] = apply(to_model, designed[b])
         rest.append(apply(to_model, designed))
         start.append(placed)
         faces.append(mesh.faces + nv)
