@@ -3,6 +3,9 @@
 * ``pair``: two θ = 65° hinges side by side on one axis line, both joining regions "0" and "1" (the
   sheet of tests/geometry/test_sheet.py), on the 3 mm mesh: its four configurations relaxed, and hinge 1
   driven in place from DD to 30° against the lone hinge (about 20 s).
+* ``strip_in_place``: the three-hinge strip of tests/studies/test_strip_whole.py, its middle hinge
+  snapped in place (driven from designed to 40° past its fold and back) with the outer two snapped, at
+  3 and 6 mm, against the whole strip relaxed FFF (about 40 s).
 * ``shallow``: the θ = 85° hinge (s0 = 15 mm, the strip's steepest) relaxed folded at 3 and 1.5 mm: its
   turn against its creases' folds (about 10 s).
 """
@@ -59,6 +62,33 @@ def pair(mesh: float = 3.0, phi: float = 30.0) -> None:
         f"{math.degrees(jump.phi_from):.3f}°, barrier {jump.energy_before - path.points[0].energy:.3f} N·mm "
         f"({time.perf_counter() - started:.0f} s)"
     )
+
+
+def strip_in_place() -> None:
+    from curvefold.designs.strip import design_strip, polyline_target, strip_sheet
+
+    target = polyline_target("s", [(0, 0), (90, 0), (150, 50), (210, 0), (300, 0)])
+    strip = design_strip(target, 3)
+    sheet = strip_sheet(strip)
+    phi = math.degrees(sheet.hinges[1].design.states[1].handle_rotation) + 40.0
+    print(f" strip θ = {', '.join(f'{x:.2f}' for x in strip.theta)}°, hinge 2 driven to {phi:.1f}° and back")
+    for mesh in (3.0, 6.0):
+        r = hinge_in_place(sheet, 1, (True, False, True), mesh, phi_max_deg=phi)
+        whole = relax_configuration(sheet, (True, True, True), mesh_size=mesh)
+        stable = [(s["branch"], round(s["phi_deg"], 2), round(s["energy"], 3)) for s in r["stable_states"]]
+        snaps = [
+            (j["direction"], j["from_branch"], j["to_branch"], round(j["phi_from_deg"], 2))
+            for j in r["jumps"]
+        ]
+        print(
+            f" {mesh:g} mm: completed {r['completed']}, first barrier {r['first_barrier']:.3f}, barrier to "
+            f"folded {r['barrier']}, reverse {r['reverse_barrier']}, sheet {r['configuration']}\n"
+            f"   stable states {stable}\n   snaps {snaps}\n"
+            f"   whole strip FFF relaxed: {whole.relaxed_configuration}, hinge 2 at "
+            f"{whole.hinges[1]['rotation_deg']:.3f}°, U = {whole.energy:.4f} N·mm "
+            f"({r['wall_time_s']:.0f} s in place)",
+            flush=True,
+        )
 
 
 def shallow() -> None:
