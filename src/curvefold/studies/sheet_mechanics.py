@@ -481,8 +481,11 @@ class SheetRelaxation:
 
     def record(self) -> dict:
         """Plain data (no arrays but the poses as lists)."""
-        out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("state", "sheet_model")}
+        # not dataclasses.asdict: it would deep-copy the model and the state first
+        skip = ("state", "sheet_model", "region_poses")
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in skip}
         out["reasons"] = list(self.reasons)
+        out["hinges"] = [dict(h) for h in self.hinges]
         out["region_poses"] = {k: np.asarray(v).tolist() for k, v in self.region_poses.items()}
         return out
 
