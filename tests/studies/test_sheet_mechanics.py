@@ -7,6 +7,7 @@ hinges that join the same two regions (they must fold together)."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -159,6 +160,7 @@ def test_hinges_joining_the_same_regions_fold_together_or_not_at_all():
     assert "D" not in pair["configuration"]["at_phi_max"]
 
 
+@functools.cache
 def _lone_first_snap() -> dict:
     """The lone reference hinge's first snap on the same mesh and steps: its angle, barrier and the
     largest moment before it."""

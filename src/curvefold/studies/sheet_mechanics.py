@@ -14,11 +14,11 @@ restricts the fold measurement to the driven panel's faces).
 
 The start is the configuration's stretch-free state: each region placed by
 :meth:`Sheet.walk_poses <curvefold.designs.sheet.Sheet.walk_poses>`, each panel by its hinge's designed
-or stretch-free folded map from its bottom region; the crease vertices always sit where their region
-puts them. Where two hinges join the same regions and only one is folded the poses disagree: the
-panel that disagrees then starts as a blend, across it, of its state carried by its bottom region and
-the same state carried by its top region (as the first path placed it), stretched, and the minimiser
-finds where the sheet comes to rest.
+or stretch-free folded map from its bottom region (its crease vertices where their regions put them,
+to the mesh's round-off off the crease planes, ~1e-5 mm). Where two hinges join the same regions and
+only one is folded the poses disagree: the panel that disagrees then starts as a blend, across it, of
+its state carried by its bottom region and the same state carried by its top region (as the first path
+placed it), stretched, and the minimiser finds where the sheet comes to rest.
 
 Each hinge's fold state is measured as the single hinge's branches are named
 (:mod:`curvefold.studies.branch_names`): a crease counts as folded from two thirds of its stretch-free
