@@ -100,12 +100,12 @@ def test_a_stable_state_is_solved_where_the_moment_vanishes(hinge):
     the released handle is a minimum of E along the branch)."""
     from itertools import pairwise
 
-    from curvefold.studies.run import _zero_moment_solved
+    from curvefold.studies.stable_states import zero_moment_solved
 
     path = physical_path(hinge, [25.0], max_step_deg=4.0)
     points = [(p.phi, hinge.moment(p.state), p.state, p.branch) for p in path.points]
     a, b = next((a, b) for a, b in pairwise(points) if a[3] == b[3] and a[1] < 0 <= b[1])
-    solved = _zero_moment_solved(hinge, a[:3], b[:3])
+    solved = zero_moment_solved(hinge, a[:3], b[:3])
     phi = math.radians(solved["phi_deg"])
     assert a[0] < phi < b[0]
     state = minimize(hinge.model, State(a[2].q, hinge.lam(phi), a[2].refs)).state  # stable by construction

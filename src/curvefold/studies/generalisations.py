@@ -26,7 +26,7 @@ from curvefold.mechanics.minimize import minimize
 from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import build_hinge_model
 from curvefold.studies.physical_path import physical_path
-from curvefold.studies.run import _row, _stable_states, distinct_stable_states
+from curvefold.studies.stable_states import distinct_stable_states, path_row, stable_states_on_path
 
 __all__ = ["OneHandleState", "hinge_transition", "relax_one_handle"]
 
@@ -55,8 +55,8 @@ def hinge_transition(
     started = time.perf_counter()
     hinge = build_hinge_model(design, phi_max_deg=phi_max_deg)
     path = physical_path(hinge, [phi_max_deg, 0.0], phi_tol_deg=phi_tol_deg, max_step_deg=max_step_deg)
-    rows = [_row(hinge, p) for p in path.points]
-    stable = distinct_stable_states(_stable_states(rows))
+    rows = [path_row(hinge, p) for p in path.points]
+    stable = distinct_stable_states(stable_states_on_path(rows))
     folded = folded_rest_state(design)
     branch = folded.branch
     loading = [r for r in rows if r["direction"] == "load"]

@@ -54,10 +54,9 @@ from curvefold.designs.design import Design
 from curvefold.designs.presets import PRESETS
 from curvefold.geometry.creases import InvalidCreaseError
 from curvefold.io.meshes import write_surface_mesh
-from curvefold.mechanics import NewtonOptions, State, factorize, newton
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION
-from curvefold.studies.folded_state import FoldedRest, folded_rest_state
+from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
 from curvefold.studies.landscape import (
     MIRROR_ORIGIN,
@@ -72,6 +71,17 @@ from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint, Recovered
 from curvefold.studies.results_folder import ResultsFolder
 from curvefold.studies.run_figures import nearest_row, write_figures
+from curvefold.studies.stable_states import (
+    distinct_stable_states,
+    folded_finding,
+    free_handle_columns,
+    path_row,
+    solved_at_zero_moment,
+    stable_states_on_catalogue,
+    stable_states_on_path,
+    start_finding,
+    tracked_columns,
+)
 
 __all__ = ["RunOptions", "check_results_folder", "run_study"]
 
@@ -401,199 +411,6 @@ def _check_relations(o: _RunSchema) -> None:
 PSEUDOCREASE_BRANCHES = {"1": "upper", "1'": "lower"}
 
 
-_STATE_VALUES = ("phi_deg", "energy", "stretching", "bending", "crease", "y", "z", "track_y", "track_z")
-
-
-def _zero_moment(first: dict, second: dict) -> dict | None:
-    """The stable state between two neighbouring points where M crosses zero upwards in φ, its values
-    interpolated linearly; None where it does not."""
-    a, b = sorted((first, second), key=lambda r: r["phi_deg"])
-    if not (a["moment"] < 0 <= b["moment"] or a["moment"] <= 0 < b["moment"]):
-        return None
-    w = -a["moment"] / (b["moment"] - a["moment"])
-    state = {k: a[k] + w * (b[k] - a[k]) for k in _STATE_VALUES if k in a}
-    # how far apart the two points are: the interpolation's uncertainty (large on the catalogue's steps)
-    state["bracket_deg"] = b["phi_deg"] - a["phi_deg"]
-    state["bracket_energy"] = abs(b["energy"] - a["energy"])
-    return state
-
-
-def _stable_states(rows: list[dict]) -> list[dict]:
-    """Zero crossings of M with dM/dφ > 0 along each run of one branch and direction (module docstring)."""
-    states = []
-    for i, (first, second) in enumerate(pairwise(rows)):
-        if first["branch"] != second["branch"] or first["direction"] != second["direction"]:
-            continue
-        state = _zero_moment(first, second)
-        if state is not None:
-            states.append({**state, "branch": first["branch"], "direction": first["direction"], "_row": i})
-    # the unloaded start is stable at φ = 0 with M = 0 by construction
-    return states
-
-
-def _catalogue_stable_states(branch_rows: list[dict]) -> list[dict]:
-    """The same zero crossings along each catalogue curve, between neighbouring stable points of one fold
-    state; ``found`` names the curve."""
-    states = []
-    for i, (first, second) in enumerate(pairwise(branch_rows)):
-        if (
-            first["branch"] != second["branch"]
-            or first["fold_state"] != second["fold_state"]
-            or first["negative_eigenvalues"]
-            or second["negative_eigenvalues"]
-        ):
-            continue
-        state = _zero_moment(first, second)
-        if state is not None:
-            found = f"catalogue ({first['branch']})"
-            states.append({**state, "branch": first["fold_state"], "found": found, "_row": i})
-    return states
-
-
-def _solved(hinge: HingeModel, brackets: list[tuple[tuple, tuple]], found: list[dict]) -> list[dict]:
-    """Each finding (with ``_row``: the index of its bracket in `brackets`, each a pair of (φ [rad], M,
-    state) points) solved where M = 0 (:func:`_zero_moment_solved`); kept as interpolated, its bracket
-    said, where that fails."""
-    out = []
-    for s in found:
-        solved = _zero_moment_solved(hinge, *brackets[s.pop("_row")])
-        out.append({**s, **solved} if solved is not None else s)
-    return out
-
-
-def _zero_moment_solved(hinge: HingeModel, a: tuple, b: tuple, iterations: int = 12) -> dict | None:
-    """The stable state where M = 0 between two neighbouring points (φ [rad], M, state) of a path or a
-    catalogue curve, by regula falsi on M(φ) with the Illinois modification (the end kept twice has its
-    M halved, so neither end sticks), each iterate solved at its φ by Newton from the states solved so
-    far, interpolated in φ between the nearest on either side: to the solver's tolerance instead of a
-    linear interpolation over a step (up to 4° on the quick path and 5° in the catalogue: the mirror
-    states A and A′ came out 0.13° and 0.5 % apart). None if a solve fails or the state found is not
-    stable; where the moment does not fall below 1e-8 of the bracket's in `iterations` (its round-off
-    floor), the iterate of least |M|."""
-    (pa, ma, state_a), (pb, mb, state_b) = a, b
-    tol = 1e-8 * max(abs(ma), abs(mb), 1e-300)
-    solved = [(pa, state_a), (pb, state_b)]
-    best, kept = (math.inf, None), 0
-    for _ in range(iterations):
-        phi = pa - ma * (pb - pa) / (mb - ma)
-        result = newton(hinge.model, _interpolated(hinge, solved, phi), NewtonOptions(merit="residual"))
-        if not result.converged:
-            return None
-        state = hinge.model.commit(result.state)
-        solved.append((phi, state))
-        m = hinge.moment(state)
-        best = min(best, (abs(m), state), key=lambda x: x[0])
-        if abs(m) <= tol:
-            break
-        if (m < 0) == (ma < 0):
-            pa, ma = phi, m
-            mb, kept = (0.5 * mb, kept) if kept == 1 else (mb, 1)
-        else:
-            pb, mb = phi, m
-            ma, kept = (0.5 * ma, kept) if kept == -1 else (ma, -1)
-    state = best[1]
-    ev = hinge.model.evaluate(state, hessian=True)
-    if factorize(ev.hessian).inertia.negative != 0:
-        return None
-    fe = hinge.model.face_energies(state)
-    y, z = hinge.handle_translation(state)
-    return {
-        "phi_deg": math.degrees(hinge.phi(state)),
-        "energy": float(ev.energy),
-        "stretching": float(fe.stretching.sum()),
-        "bending": float(fe.bending.sum()),
-        "crease": float(fe.crease.sum()),
-        "y": y,
-        "z": z,
-        **_tracked_columns(hinge, state),
-        "bracket_deg": 0.0,
-        "bracket_energy": 0.0,
-    }
-
-
-def _interpolated(hinge: HingeModel, solved: list[tuple[float, State]], phi: float) -> State:
-    """A guess at `phi` [rad]: the unknowns of the solved (φ, state) pairs nearest below and above it,
-    interpolated linearly in φ (the nearest one where `phi` is outside them all)."""
-    below = [p for p in solved if p[0] <= phi]
-    above = [p for p in solved if p[0] >= phi]
-    if not below or not above:
-        near = min(solved, key=lambda p: abs(p[0] - phi))[1]
-        return State(near.q, hinge.lam(phi), near.refs)
-    (p0, s0), (p1, s1) = max(below, key=lambda p: p[0]), min(above, key=lambda p: p[0])
-    w = 0.0 if p1 == p0 else (phi - p0) / (p1 - p0)
-    return State((1 - w) * s0.q + w * s1.q, hinge.lam(phi), s1.refs)
-
-
-def _start_finding(rows: list[dict]) -> list[dict]:
-    """The path's start as a finding of a stable state when the released handle would stay there (M = 0
-    to round-off: the designed rest shape; a flat-cut sheet pushes on its handle at φ = 0)."""
-    start, scale = rows[0], max(abs(r["moment"]) for r in rows)
-    if abs(start["moment"]) > 1e-6 * max(scale, 1e-300):
-        return []
-    values = {k: start[k] for k in _STATE_VALUES if k in start}
-    return [{**values, "branch": start["branch"], "found": START_FINDING}]
-
-
-START_FINDING = "start (as designed)"
-
-
-def _folded_finding(folded: FoldedRest) -> list[dict]:
-    """The relaxed stretch-free folded state as a finding of a stable state (none where it was not found)."""
-    if folded.phi_rest_deg is None:
-        return []
-    values = {k: getattr(folded, k) for k in ("energy", "stretching", "bending", "crease")}
-    return [{"phi_deg": folded.phi_rest_deg, **values, "branch": folded.branch, "found": FOLDED_FINDING}]
-
-
-FOLDED_FINDING = "the stretch-free state, relaxed"
-
-# findings of one branch within this angle are one stable state
-SAME_STATE_DEG = 0.5
-
-
-# ... and whose energies agree to this fraction: two both-folded states 0.4° apart on the reference
-# (the relaxed stretch-free state, 8.35 N·mm, and the one unloading reaches after the snap onto branch
-# 2, 9.32 N·mm) are different states
-SAME_STATE_ENERGY = 0.01
-
-
-def _same_state(a: dict, b: dict, tol_deg: float) -> bool:
-    """Same branch, φ* within `tol_deg` and energies within `SAME_STATE_ENERGY`, each widened by the
-    brackets the two findings were interpolated in."""
-    bracket = max(a.get("bracket_deg", 0.0), b.get("bracket_deg", 0.0))
-    energy_bracket = max(a.get("bracket_energy", 0.0), b.get("bracket_energy", 0.0))
-    scale = max(abs(a["energy"]), abs(b["energy"]), 1.0)
-    return (
-        a["branch"] == b["branch"]
-        and abs(a["phi_deg"] - b["phi_deg"]) <= tol_deg + bracket
-        and abs(a["energy"] - b["energy"]) <= SAME_STATE_ENERGY * scale + energy_bracket
-    )
-
-
-def distinct_stable_states(stable: list[dict], tol_deg: float = SAME_STATE_DEG) -> list[dict]:
-    """The stable states of the unloaded shell once each, in order of φ*: findings of one branch within
-    `tol_deg` of each other, with energies within `SAME_STATE_ENERGY`, are merged (loading, unloading,
-    the branch catalogue and the relaxed folded state usually find the same state). Each finding names
-    where it was found in ``found`` (or, on the physical path, ``direction``). Each merged state keeps
-    the values of its first finding and lists ``found_on`` (where it was found, in order) and
-    ``phi_spread_deg`` (the largest difference in φ* between its findings)."""
-    merged: list[dict] = []
-    for s in stable:
-        found = s.get("found", s.get("direction"))
-        same = next((m for m in merged if _same_state(m, s, tol_deg)), None)
-        if same is None:
-            fresh = {k: v for k, v in s.items() if k not in ("direction", "found")}
-            merged.append({**fresh, "found_on": [found], "phi_spread_deg": 0.0, "_phis": [s["phi_deg"]]})
-        else:
-            if found not in same["found_on"]:
-                same["found_on"].append(found)
-            same["_phis"].append(s["phi_deg"])
-            same["phi_spread_deg"] = max(same["_phis"]) - min(same["_phis"])
-    for m in merged:
-        del m["_phis"]
-    return sorted(merged, key=lambda m: m["phi_deg"])
-
-
 def _barriers(rows: list[dict], stable: list[dict]) -> list[dict]:
     """Energy barrier from each stable state on the loading path to the next one along it."""
     loading = [r for r in rows if r["direction"] == "load"]
@@ -614,37 +431,6 @@ def _barriers(rows: list[dict], stable: list[dict]) -> list[dict]:
             }
         )
     return out
-
-
-def _row(hinge: HingeModel, p: Equilibrium) -> dict:
-    return {
-        "direction": p.direction,
-        "branch": p.branch,
-        "phi_deg": math.degrees(p.phi),
-        "energy": p.energy,
-        "stretching": p.stretching,
-        "bending": p.bending,
-        "crease": p.crease,
-        "moment": hinge.moment(p.state),
-        "y": p.y,
-        "z": p.z,
-        **_tracked_columns(hinge, p.state),
-        **_free_handle_columns(hinge, p.state),
-        "negative_eigenvalues": p.negative_eigenvalues,
-        **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
-    }
-
-
-def _tracked_columns(hinge: HingeModel, state) -> dict:
-    """The paper's tracked point (Fig. 3A): the top crease's centre, from the bottom crease's [mm]."""
-    y, z = hinge.tracked_point(state)
-    return {"track_y": y, "track_z": z}
-
-
-def _free_handle_columns(hinge: HingeModel, state) -> dict:
-    """The free handle's axial slide [mm] and tilt [deg] (no columns for the paper's planar handle)."""
-    motion = hinge.handle_free_motion(state)
-    return {"x": motion["x"], "tilt_deg": math.degrees(motion["tilt"])} if motion else {}
 
 
 def check_results_folder(options: RunOptions, out: Path) -> None:
@@ -769,12 +555,12 @@ def run_study(
         "physical_path_s": path_done - started,
         "folded_state_and_branches_s": elapsed - (path_done - started),
     }
-    rows = [_row(hinge, p) for p in path.points]
+    rows = [path_row(hinge, p) for p in path.points]
     path_brackets = [
         ((a.phi, ra["moment"], a.state), (b.phi, rb["moment"], b.state))
         for (a, ra), (b, rb) in pairwise(zip(path.points, rows, strict=True))
     ]
-    stable = _solved(hinge, path_brackets, _stable_states(rows))
+    stable = solved_at_zero_moment(hinge, path_brackets, stable_states_on_path(rows))
     for s in stable:
         if s["branch"] in PSEUDOCREASE_BRANCHES:
             i = nearest_row(rows, s)
@@ -813,10 +599,10 @@ def run_study(
         "initial_state": _initial_state(hinge, path.points[0]),
         "stable_states": stable,
         "distinct_stable_states": distinct_stable_states(
-            _start_finding(rows)
+            start_finding(rows)
             + stable
-            + _solved(hinge, catalogue_brackets, _catalogue_stable_states(branch_rows))
-            + _folded_finding(folded)
+            + solved_at_zero_moment(hinge, catalogue_brackets, stable_states_on_catalogue(branch_rows))
+            + folded_finding(folded)
         ),
         "folded_state": dataclasses.asdict(folded),
         "barriers": barriers,
@@ -915,8 +701,8 @@ def _branch_row(hinge: HingeModel, branch: Branch, p: BranchPoint) -> dict:
         "moment": p.moment,
         "y": p.y,
         "z": p.z,
-        **_tracked_columns(hinge, p.state),
-        **_free_handle_columns(hinge, p.state),
+        **tracked_columns(hinge, p.state),
+        **free_handle_columns(hinge, p.state),
         "negative_eigenvalues": p.negative_eigenvalues,
         **{f"fold_{k}_deg": math.degrees(v) for k, v in p.folds.items()},
     }

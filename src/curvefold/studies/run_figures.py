@@ -33,6 +33,7 @@ from curvefold.studies.physical_path import (
     PhysicalPath,
     physical_path,
 )
+from curvefold.studies.stable_states import SAME_STATE_DEG
 
 __all__ = [
     "StablePicture",
@@ -45,8 +46,6 @@ __all__ = [
 
 # a stable state is pictured from a path point of its branch at most this far from φ* [deg]
 NEAR_DEG = 5.0
-# the folded state counts as one of the distinct stable states when of the same branch this close [deg]
-SAME_STATE_DEG = 0.5
 DENSITY_LABEL = "energy density [N·mm/mm²]"
 
 

@@ -58,7 +58,7 @@ from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, fold_label
 from curvefold.studies.hinge import HingeModel, _CreaseFaces, crease_vertices
 from curvefold.studies.physical_path import PathFollowingFailed, PhysicalPath, physical_path
-from curvefold.studies.run import _row, _stable_states, distinct_stable_states
+from curvefold.studies.stable_states import distinct_stable_states, path_row, stable_states_on_path
 
 __all__ = [
     "SheetHingeModel",
@@ -613,8 +613,8 @@ def hinge_in_place(
         failure = f"{type(err).__name__}: {str(err).splitlines()[0]}"
     if not path.points:
         raise ValueError(f"hinge {i + 1} in place: no start state ({failure})")
-    rows = [_row(hinge, p) for p in path.points]
-    stable = distinct_stable_states(_stable_states(rows))
+    rows = [path_row(hinge, p) for p in path.points]
+    stable = distinct_stable_states(stable_states_on_path(rows))
     branch = "2"
     loading = [r for r in rows if r["direction"] == "load"]
     landed = next((k for k, r in enumerate(loading) if r["branch"] == branch), None)
