@@ -61,7 +61,7 @@ def main() -> None:
     parser.add_argument("--write", action="store_true", help="write the result into docs/speed.md")
     args = parser.parse_args()
 
-    from curvefold.studies.run import RunOptions
+    from curvefold.studies.run_options import RunOptions
 
     options = RunOptions(preset="reference", quick=args.quick)
     if args.no_branches:

@@ -24,7 +24,7 @@ DOCS = ROOT / "docs" / "sweeps.md"
 
 
 def timed_sweep(store: Path, thetas: list[float], workers: int, phi_max: float) -> float:
-    from curvefold.studies.run import RunOptions
+    from curvefold.studies.run_options import RunOptions
     from curvefold.studies.sweep import SweepSpec, run_sweep
 
     spec = SweepSpec(RunOptions(quick=True, phi_max_deg=phi_max), {"theta": thetas})

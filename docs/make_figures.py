@@ -19,7 +19,8 @@ from matplotlib.figure import Figure
 
 from curvefold.designs.export import write_design
 from curvefold.designs.presets import reference
-from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run import run_study
+from curvefold.studies.run_options import RunOptions
 
 FIGURES = Path(__file__).parent / "figures"
 

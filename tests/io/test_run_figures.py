@@ -15,8 +15,9 @@ from curvefold.studies.hinge import build_hinge_model
 from curvefold.studies.landscape import Branch, BranchPoint
 from curvefold.studies.physical_path import PhysicalPath
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint
-from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run import run_study
 from curvefold.studies.run_figures import stable_pictures, state_b, tracked_circle_radius
+from curvefold.studies.run_options import RunOptions
 from curvefold.studies.stable_states import FOLDED_FINDING, START_FINDING
 
 FIGURES = (

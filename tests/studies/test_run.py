@@ -6,7 +6,8 @@ import json
 
 import pytest
 
-from curvefold.studies.run import RUN_MESH_MM, RunOptions, run_study
+from curvefold.studies.run import run_study
+from curvefold.studies.run_options import RUN_MESH_MM, RunOptions
 from curvefold.studies.stable_states import FOLDED_FINDING, START_FINDING
 
 

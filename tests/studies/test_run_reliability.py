@@ -37,7 +37,8 @@ from curvefold.studies.records import (
     jump_from_record,
     jump_to_record,
 )
-from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run import run_study
+from curvefold.studies.run_options import RunOptions
 
 SRC = Path(curvefold.__file__).parent
 
@@ -357,7 +358,8 @@ def test_no_pickle_anywhere_in_the_code_base():
 # ------------------------------------------------------------------------------------------ signals
 _CHILD = """
 import sys
-from curvefold.studies.run import RunOptions, run_study
+from curvefold.studies.run import run_study
+from curvefold.studies.run_options import RunOptions
 options = RunOptions(design={"mesh_size": 6.0}, phi_max_deg=4.0, max_step_deg=2.0, branches=False)
 run_study(options, sys.argv[1])
 """

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from curvefold.studies.run import RunOptions
+from curvefold.studies.run_options import RunOptions
 from curvefold.studies.sweep import (
     SweepSpec,
     case_key,

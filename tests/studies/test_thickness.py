@@ -181,7 +181,8 @@ def test_followed_one_crease_states_equal_the_run_study(design, tmp_path):
     """A and B found at 0.5 mm and followed to 0.7 mm are the stable states that `curvefold run --quick`
     (the whole physical path at 0.7 mm on the same mesh, each stable state solved where M = 0) finds on
     loading: the same fold state, φ* to 1e-4° and energies to 1e-7."""
-    from curvefold.studies.run import RunOptions, run_study
+    from curvefold.studies.run import run_study
+    from curvefold.studies.run_options import RunOptions
 
     summary = run_study(RunOptions(quick=True, design={"t": 0.7}, branches=False), tmp_path / "run")
     on_loading = [s for s in summary["stable_states"] if s["direction"] == "load" and s["phi_deg"] > 1.0]

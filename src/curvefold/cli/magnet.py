@@ -123,7 +123,7 @@ def magnet(
     from curvefold.mechanics import NewtonDidNotConverge
     from curvefold.mechanics.minimize import MinimizationDidNotConverge
     from curvefold.studies import magnets
-    from curvefold.studies.run import RUN_MESH_MM
+    from curvefold.studies.run_options import RUN_MESH_MM
 
     for name, value in (("moment", moment), ("field_max", field_max)):
         _check_finite(name, value)

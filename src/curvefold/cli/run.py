@@ -112,7 +112,8 @@ def run(
     from curvefold.mechanics import NewtonDidNotConverge
     from curvefold.mechanics.minimize import MinimizationDidNotConverge
     from curvefold.studies.physical_path import PathFollowingFailed
-    from curvefold.studies.run import RunOptions, check_results_folder, run_study
+    from curvefold.studies.run import check_results_folder, run_study
+    from curvefold.studies.run_options import RunOptions
 
     try:
         options = RunOptions.from_toml(config) if config is not None else RunOptions()

@@ -81,7 +81,7 @@ def sweep(
     """
     from rich.markup import escape
 
-    from curvefold.studies.run import RunOptions
+    from curvefold.studies.run_options import RunOptions
     from curvefold.studies.sweep import SweepSpec, parse_values, read_cases_csv, run_sweep
 
     try:

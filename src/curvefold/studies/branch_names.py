@@ -21,7 +21,7 @@ from collections.abc import Callable
 
 from curvefold.studies.hinge import HingeModel
 
-__all__ = ["FOLDED_FRACTION", "fold_label", "labeller"]
+__all__ = ["FOLDED_FRACTION", "PSEUDOCREASE_BRANCHES", "fold_label", "labeller"]
 
 FOLDED_FRACTION = 2.0 / 3.0
 
@@ -45,3 +45,7 @@ def labeller(hinge: HingeModel, fraction: float = FOLDED_FRACTION) -> Callable[[
     thresholds = {k: fraction * v for k, v in hinge.stretch_free_folds().items()}
     lower, upper = hinge.design.lower.name, hinge.design.upper.name
     return lambda folds: fold_label(folds, lower, upper, thresholds)
+
+
+# the branches with one crease folded, and which crease that is
+PSEUDOCREASE_BRANCHES = {"1": "upper", "1'": "lower"}

@@ -265,12 +265,12 @@ class RigRun:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def to_toml(self) -> str:
-        from curvefold.studies.run import _toml_value
+        from curvefold.studies.run_options import toml_value
 
-        lines = [f"preset = {_toml_value(self.preset)}", "", "[design]"]
-        lines += [f"{k} = {_toml_value(v)}" for k, v in self.design.items()]
+        lines = [f"preset = {toml_value(self.preset)}", "", "[design]"]
+        lines += [f"{k} = {toml_value(v)}" for k, v in self.design.items()]
         lines += ["", "[rig]"]
-        lines += [f"{k} = {_toml_value(v)}" for k, v in dataclasses.asdict(self.rig).items()]
+        lines += [f"{k} = {toml_value(v)}" for k, v in dataclasses.asdict(self.rig).items()]
         return "\n".join(lines) + "\n"
 
     def build_design(self) -> Design:

@@ -234,7 +234,7 @@ def _solved_at(hinge: HingeModel, near: Equilibrium, phi_deg: float) -> tuple[Eq
 
 def state_b(pictures: list[StablePicture]) -> StablePicture | None:
     """Stable state B: the one-crease stable state (branch 1 or 1′) at the larger φ* (None if none)."""
-    from curvefold.studies.run import PSEUDOCREASE_BRANCHES
+    from curvefold.studies.branch_names import PSEUDOCREASE_BRANCHES
 
     one_crease = [p for p in pictures if p.record["branch"] in PSEUDOCREASE_BRANCHES]
     return max(one_crease, key=lambda p: p.record["phi_deg"], default=None)
@@ -314,7 +314,7 @@ def write_state_b_figure(target: Path, b: StablePicture | None, title: str) -> d
     views, with the distance between the two panels (per vertex, the same mesh). Without a state B, or
     where the model does not apply to the design, the figure says so. Returns the distances [mm] and the
     model's handle rotation [deg], or None."""
-    from curvefold.studies.run import PSEUDOCREASE_BRANCHES
+    from curvefold.studies.branch_names import PSEUDOCREASE_BRANCHES
     from curvefold.viz.states import plot_overlay
     from curvefold.viz.study_style import plot_message
 
