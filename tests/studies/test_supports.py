@@ -9,7 +9,7 @@ import pytest
 from curvefold.designs.presets import reference
 from curvefold.mechanics import solve
 from curvefold.mechanics.minimize import minimize
-from curvefold.studies.hinge import Supports, build_hinge_model
+from curvefold.studies.hinge import Supports, build_hinge_model, crease_feet
 
 
 @pytest.fixture(scope="module")
@@ -99,3 +99,17 @@ def test_bad_supports_are_refused(design):
     ):
         with pytest.raises(ValueError, match=match):
             build_hinge_model(design, 110.0, supports)
+
+
+def test_the_feet_are_the_crease_ends_on_the_plane_of_the_arch_edges():
+    """The reference arch stands on its straight edges s = ±s0 (y = R cos(s0/R)): each foot is the middle
+    of one crease's ends, on that plane; `along` runs in it from the bottom foot to the top one, normal
+    to the axis, and `up` points to the arch (+y), the three an orthonormal frame."""
+    design = reference(mesh_size=6.0)
+    feet = crease_feet(design)
+    R, s0 = design.parameters["R"], design.parameters["s0"]
+    np.testing.assert_allclose(feet.points[:, 1], R * np.cos(s0 / R), atol=1e-9)
+    frame = np.array([feet.along, feet.up, feet.axis])
+    np.testing.assert_allclose(frame @ frame.T, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(feet.up, [0.0, 1.0, 0.0], atol=1e-12)
+    assert (feet.points[1] - feet.points[0]) @ feet.along > 0

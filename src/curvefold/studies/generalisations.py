@@ -24,11 +24,11 @@ from curvefold.designs.design import Design
 from curvefold.mechanics import Material, Model, Shell
 from curvefold.mechanics.minimize import minimize
 from curvefold.studies.folded_state import folded_rest_state
-from curvefold.studies.hinge import build_hinge_model
-from curvefold.studies.physical_path import physical_path
+from curvefold.studies.hinge import HingeModel, build_hinge_model
+from curvefold.studies.physical_path import PhysicalPath, physical_path
 from curvefold.studies.stable_states import distinct_stable_states, path_row, stable_states_on_path
 
-__all__ = ["OneHandleState", "hinge_transition", "relax_one_handle"]
+__all__ = ["OneHandleState", "hinge_transition", "relax_one_handle", "transition_summary"]
 
 
 def hinge_transition(
@@ -55,15 +55,55 @@ def hinge_transition(
     started = time.perf_counter()
     hinge = build_hinge_model(design, phi_max_deg=phi_max_deg)
     path = physical_path(hinge, [phi_max_deg, 0.0], phi_tol_deg=phi_tol_deg, max_step_deg=max_step_deg)
+    folded = folded_rest_state(design)
+    rest = None if folded.energy is None else {"phi_deg": folded.phi_rest_deg, "energy": folded.energy}
+    return {
+        **transition_summary(hinge, path, folded.branch, rest),
+        "folded_state": {
+            "phi_stretch_free_deg": folded.phi_stretch_free_deg,
+            "phi_rest_deg": folded.phi_rest_deg,
+            "energy": folded.energy,
+            "branch": folded.branch,
+        },
+        "vertices": int(hinge.model.shell.n_vertices),
+        "wall_time_s": time.perf_counter() - started,
+    }
+
+
+def transition_summary(hinge: HingeModel, path: PhysicalPath, branch: str, rest: dict | None = None) -> dict:
+    """What a path driven from the designed state to φ_max and back says of the switch to `branch` (the
+    folded one) and back (:func:`hinge_transition`; angles deg, energies N·mm, moments N·mm/rad).
+
+    Args:
+        rest: the stable folded state the way back starts from, ``{"phi_deg", "energy"}`` (None: the
+            lowest stable state the path found on `branch`, if any).
+
+    Returns:
+        ``stable_states`` of the released handle along the path, merged; ``barrier``: the highest energy
+        on loading before it lands on `branch`, above the start (None if it never lands there);
+        ``first_barrier``: the highest energy on loading before its first snap onto another branch
+        than the start's, above the start (None without one: a landing on the start's own branch is
+        the path leaving an unstable branch a step reached); ``reverse_barrier``: the highest energy on
+        unloading while on `branch` below `rest`'s angle (the way back from that state: a path driven
+        past it starts higher), above `rest`'s energy (None if unloading never leaves the branch);
+        ``switch_moment``: the largest moment on loading before it lands on `branch`;
+        ``return_moment``: the most negative on unloading while on it, below `rest`'s angle; ``jumps``.
+    """
     rows = [path_row(hinge, p) for p in path.points]
     stable = distinct_stable_states(stable_states_on_path(rows))
-    folded = folded_rest_state(design)
-    branch = folded.branch
     loading = [r for r in rows if r["direction"] == "load"]
     landed = next((i for i, r in enumerate(loading) if r["branch"] == branch), None)
     barrier = None if landed is None else max(r["energy"] for r in loading[:landed]) - loading[0]["energy"]
     switch = None if landed is None else max(r["moment"] for r in loading[:landed])
-    unloading = [r for r in rows if r["direction"] == "unload"]
+    start = path.points[0]
+    first = next((j for j in path.jumps if j.direction == "load" and j.to_branch != start.branch), None)
+    first_barrier = None
+    if first is not None:
+        before = [p.energy for p in path.points if p.direction == "load" and p.phi <= first.phi_from + 1e-12]
+        first_barrier = max([*before, first.energy_before]) - start.energy
+    if rest is None:
+        on_branch = [s for s in stable if s["branch"] == branch]
+        rest = min(on_branch, key=lambda s: s["energy"]) if on_branch else None
     left = next(
         (
             j
@@ -73,23 +113,21 @@ def hinge_transition(
         None,
     )
     reverse = back = None
-    if left is not None and folded.energy is not None:
-        rest_deg = folded.phi_rest_deg if folded.phi_rest_deg is not None else math.inf
-        on_branch = [r for r in unloading if r["branch"] == branch and r["phi_deg"] <= rest_deg]
-        reverse = max([*(r["energy"] for r in on_branch), left.energy_before]) - folded.energy
-        back = min([*(r["moment"] for r in on_branch), left.moment_before])
+    if left is not None and rest is not None:
+        way_back = [
+            r
+            for r in rows
+            if r["direction"] == "unload" and r["branch"] == branch and r["phi_deg"] <= rest["phi_deg"]
+        ]
+        reverse = max([*(r["energy"] for r in way_back), left.energy_before]) - rest["energy"]
+        back = min([*(r["moment"] for r in way_back), left.moment_before])
     return {
         "stable_states": [
             {k: s[k] for k in ("branch", "phi_deg", "energy", "stretching", "bending", "found_on")}
             for s in stable
         ],
-        "folded_state": {
-            "phi_stretch_free_deg": folded.phi_stretch_free_deg,
-            "phi_rest_deg": folded.phi_rest_deg,
-            "energy": folded.energy,
-            "branch": branch,
-        },
         "barrier": barrier,
+        "first_barrier": first_barrier,
         "reverse_barrier": reverse,
         "switch_moment": switch,
         "return_moment": back,
@@ -103,8 +141,6 @@ def hinge_transition(
             }
             for j in path.jumps
         ],
-        "vertices": int(hinge.model.shell.n_vertices),
-        "wall_time_s": time.perf_counter() - started,
     }
 
 

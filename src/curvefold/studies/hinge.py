@@ -36,10 +36,12 @@ from curvefold.mechanics import (
 )
 
 __all__ = [
+    "Feet",
     "HingeModel",
     "Supports",
     "add_crease_springs",
     "build_hinge_model",
+    "crease_feet",
     "crease_vertices",
     "load_derivative",
     "panel_shell",
@@ -405,6 +407,41 @@ def crease_vertices(design: Design) -> tuple[np.ndarray, np.ndarray]:
     """Panel vertex indices on the bottom and on the top crease."""
     mesh = design.panel_mesh
     return mesh.boundary_vertices(design.lower.name), mesh.boundary_vertices(design.upper.name)
+
+
+@dataclass(frozen=True)
+class Feet:
+    """A hinge standing on a plane on its feet, the ends of its creases (lengths mm).
+
+    Attributes:
+        axis: (3,) the hinge axis direction (unit).
+        points: (2, 3) each foot, the midpoint of one crease's two ends (bottom crease first).
+        along: (3,) unit direction in the plane normal to the axis from the bottom foot to the top one.
+        up: (3,) unit normal of the plane through the feet, towards the panel's side.
+    """
+
+    axis: np.ndarray
+    points: np.ndarray
+    along: np.ndarray
+    up: np.ndarray
+
+
+def crease_feet(design: Design, plane: str = "ground") -> Feet:
+    """The feet of `design` and the plane through them (as designed); ValueError naming `plane` (what the
+    caller calls it) where the feet coincide in the plane normal to the hinge axis."""
+    axis = np.asarray(design.hinge_axis[1], float)
+    axis = axis / np.linalg.norm(axis)
+    X = design.surface.to_3d(design.panel_mesh.vertices)
+    feet = np.array([X[[v[0], v[-1]]].mean(axis=0) for v in crease_vertices(design)])
+    d = feet[1] - feet[0]
+    d -= (d @ axis) * axis
+    if not np.linalg.norm(d) > 1e-9:
+        raise ValueError(f"the feet coincide in the plane normal to the hinge axis: no {plane} through them")
+    along = d / np.linalg.norm(d)
+    up = np.cross(axis, along)
+    if (X.mean(axis=0) - feet[0]) @ up < 0:
+        up = -up
+    return Feet(axis, feet, along, up)
 
 
 def add_crease_springs(model: Model, design: Design, supports: Supports) -> None:

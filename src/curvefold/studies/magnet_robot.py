@@ -84,7 +84,14 @@ from curvefold.mechanics.loads import area_load_forces
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.mechanics.rigid_body import FIXED, FREE
 from curvefold.studies.branch_names import labeller
-from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model, crease_vertices, panel_shell
+from curvefold.studies.hinge import (
+    HingeModel,
+    Supports,
+    build_hinge_model,
+    crease_feet,
+    crease_vertices,
+    panel_shell,
+)
 from curvefold.studies.magnets import (
     NMM_PER_AM2_T,
     Magnet,
@@ -327,19 +334,10 @@ def build_free_robot(
     strength = _positive(moment, "moment", "A·m²")
     rho = _positive(density, "density", "kg/m³")
     hinge = build_hinge_model(design, supports=Supports())
-    axis = np.asarray(design.hinge_axis[1], float)
-    axis = axis / np.linalg.norm(axis)
+    standing = crease_feet(design, "ground")
+    axis, feet, along, up = standing.axis, standing.points, standing.along, standing.up
     bottom_v, top_v = crease_vertices(design)
     X = design.surface.to_3d(design.panel_mesh.vertices)
-    feet = np.array([X[[v[0], v[-1]]].mean(axis=0) for v in (bottom_v, top_v)])
-    d = feet[1] - feet[0]
-    d -= (d @ axis) * axis
-    if not np.linalg.norm(d) > 1e-9:
-        raise ValueError("the feet coincide in the plane normal to the hinge axis: no ground through them")
-    along = d / np.linalg.norm(d)
-    up = np.cross(axis, along)
-    if (X.mean(axis=0) - feet[0]) @ up < 0:
-        up = -up
     if magnet_direction is None:
         drive = np.cross(direction, axis)
         if not np.linalg.norm(drive) > 1e-9:

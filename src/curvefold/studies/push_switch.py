@@ -81,6 +81,7 @@ from curvefold.studies.hinge import (
     HingeModel,
     Supports,
     build_hinge_model,
+    crease_feet,
     crease_vertices,
     load_derivative,
     panel_shell,
@@ -388,19 +389,10 @@ def build_push_switch(
     radius = _positive(indenter_radius_mm, "indenter_radius_mm", "mm")
     rho = _positive(density, "density", "kg/m³")
     hinge = build_hinge_model(design, supports=Supports())
-    axis = np.asarray(design.hinge_axis[1], float)
-    axis = axis / np.linalg.norm(axis)
+    standing = crease_feet(design, "base")
+    axis, feet, along, up = standing.axis, standing.points, standing.along, standing.up
     bottom, top = crease_vertices(design)
     X = design.surface.to_3d(design.panel_mesh.vertices)
-    feet = np.array([X[[v[0], v[-1]]].mean(axis=0) for v in (bottom, top)])
-    d = feet[1] - feet[0]
-    d -= (d @ axis) * axis
-    if not np.linalg.norm(d) > 1e-9:
-        raise ValueError("the feet coincide in the plane normal to the hinge axis: no base through them")
-    along = d / np.linalg.norm(d)
-    up = np.cross(axis, along)
-    if (X.mean(axis=0) - feet[0]) @ up < 0:
-        up = -up
     for name, v in (("up", up), ("along", along)):
         if np.abs(v).max() < 1.0 - 1e-9:
             raise ValueError(

@@ -56,9 +56,9 @@ from curvefold.mechanics import (
 from curvefold.mechanics.linalg import SingularMatrixError, factorize
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, fold_label
+from curvefold.studies.generalisations import transition_summary
 from curvefold.studies.hinge import HingeModel, _CreaseFaces, crease_vertices
 from curvefold.studies.physical_path import PathFollowingFailed, PhysicalPath, physical_path
-from curvefold.studies.stable_states import distinct_stable_states, path_row, stable_states_on_path
 
 __all__ = [
     "SheetHingeModel",
@@ -592,7 +592,8 @@ def hinge_in_place(
         as :func:`~curvefold.studies.generalisations.hinge_transition` — ``stable_states`` (M = 0,
         dM/dφ > 0 of the driven hinge, the rest of the sheet free), ``barrier`` [N·mm] (highest energy on
         loading before it lands on the folded branch "2", above the start; None if it never does),
-        ``reverse_barrier`` (on unloading while on "2", above the lowest stable state found on "2"),
+        ``reverse_barrier`` (on unloading while on "2" below the lowest stable state found on "2",
+        above that state),
         ``switch_moment``, ``return_moment``, ``jumps`` — and ``first_barrier`` [N·mm] (highest energy on
         loading before its first snap onto another branch, above the start; None without one),
         ``configuration`` (every hinge's fold state, "D"/"F"/"(1)", at the start, at φ_max and at the
@@ -613,36 +614,6 @@ def hinge_in_place(
         failure = f"{type(err).__name__}: {str(err).splitlines()[0]}"
     if not path.points:
         raise ValueError(f"hinge {i + 1} in place: no start state ({failure})")
-    rows = [path_row(hinge, p) for p in path.points]
-    stable = distinct_stable_states(stable_states_on_path(rows))
-    branch = "2"
-    loading = [r for r in rows if r["direction"] == "load"]
-    landed = next((k for k, r in enumerate(loading) if r["branch"] == branch), None)
-    barrier = None if landed is None else max(r["energy"] for r in loading[:landed]) - loading[0]["energy"]
-    switch = None if landed is None else max(r["moment"] for r in loading[:landed])
-    # the first snap out of the start's branch (a landing on the same branch is the path leaving an
-    # unstable branch a step reached, not the hinge switching)
-    start_branch = path.points[0].branch
-    first = next((j for j in path.jumps if j.direction == "load" and j.to_branch != start_branch), None)
-    first_barrier = None
-    if first is not None:
-        before = [p.energy for p in path.points if p.direction == "load" and p.phi <= first.phi_from + 1e-12]
-        first_barrier = max([*before, first.energy_before]) - path.points[0].energy
-    unloading = [r for r in rows if r["direction"] == "unload"]
-    left = next(
-        (
-            j
-            for j in path.jumps
-            if j.direction == "unload" and j.from_branch == branch and j.to_branch != branch
-        ),
-        None,
-    )
-    on_two = [s["energy"] for s in stable if s["branch"] == branch]
-    reverse = ret = None
-    if left is not None and on_two:
-        on_branch = [r for r in unloading if r["branch"] == branch]
-        reverse = max([*(r["energy"] for r in on_branch), left.energy_before]) - min(on_two)
-        ret = min([*(r["moment"] for r in on_branch), left.moment_before])
     at_max = max((p for p in path.points if p.direction == "load"), key=lambda p: p.phi)
 
     def others(state: State) -> str:
@@ -658,25 +629,7 @@ def hinge_in_place(
             "at_phi_max": others(at_max.state),
             "end": others(path.points[-1].state),
         },
-        "stable_states": [
-            {k: s[k] for k in ("branch", "phi_deg", "energy", "stretching", "bending", "found_on")}
-            for s in stable
-        ],
-        "barrier": barrier,
-        "first_barrier": first_barrier,
-        "reverse_barrier": reverse,
-        "switch_moment": switch,
-        "return_moment": ret,
-        "jumps": [
-            {
-                "direction": j.direction,
-                "from_branch": j.from_branch,
-                "to_branch": j.to_branch,
-                "phi_from_deg": math.degrees(j.phi_from),
-                "energy_before": j.energy_before,
-            }
-            for j in path.jumps
-        ],
+        **transition_summary(hinge, path, "2"),
         "vertices": int(hinge.model.shell.n_vertices),
         "wall_time_s": time.perf_counter() - started,
         "contact": CONTACT_NOTE,

@@ -1,9 +1,10 @@
 """Studies over design spaces: many `curvefold run` cases on Dask, each written to a results store as it ends.
 
-A sweep is a base run configuration (:class:`~curvefold.studies.run_options.RunOptions`) and the values its options
-take: a grid (every combination) or a zip (the i-th value of each) of lists, or the rows of a CSV table of
-cases. Option names are the run's (``phi_max_deg``, ``rest``, ``handle``, …) and the design's (``theta``,
-``R``, ``s0``, ``g``, ``t``, ``E``, ``nu``, ``mesh_size``, …), exactly as in ``curvefold run``.
+A sweep is a base run configuration (:class:`~curvefold.studies.run_options.RunOptions`) and the values
+its options take: a grid (every combination) or a zip (the i-th value of each) of lists, or the rows of a
+CSV table of cases. Option names are the run's (``phi_max_deg``, ``rest``, ``handle``, …) and the
+design's (``theta``, ``R``, ``s0``, ``g``, ``t``, ``E``, ``nu``, ``mesh_size``, …), exactly as in
+``curvefold run``.
 
 Results store (a folder):
 
