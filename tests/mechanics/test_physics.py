@@ -113,3 +113,20 @@ def test_rest_states():
     fe = flat.face_energies(X)
     assert fe.stretching.sum() == pytest.approx(0.0, abs=1e-20) and fe.bending.sum() > 0.0
     assert np.all(fe.bending_density >= 0.0)
+
+
+@pytest.mark.parametrize("fold_deg", [0.0, 30.0, 90.0, 150.0, 179.0])
+def test_dihedral_angle_of_two_triangles_folded_about_their_edge(fold_deg, rng):
+    """Two triangles sharing the edge along x, the second turned about it by α: the angle between their
+    normals is α on the shared edge and 0 on the four boundary edges; a rigid motion changes nothing."""
+    a = np.radians(fold_deg)
+    flat = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.4, 0.8, 0.0], [0.6, -0.7, 0.0]])
+    shell = Shell(flat, [[0, 1, 2], [1, 0, 3]], 0.1)
+    turned = flat.copy()
+    turned[3] = Rotation.from_rotvec([a, 0.0, 0.0]).apply(flat[3])
+    moved = Rotation.from_rotvec(rng.standard_normal(3)).apply(turned) + rng.standard_normal(3)
+    shared = shell.topology.find_edges([[0, 1]])[0]
+    for x in (turned, moved):
+        angles = shell.dihedral_angles(x)
+        assert angles[shared] == pytest.approx(a, abs=1e-9)
+        assert np.all(np.delete(angles, shared) == 0.0)

@@ -142,3 +142,30 @@ def test_where_the_continuation_stalls_at_a_limit_point_the_shell_snaps_along_th
     assert landed.phi == pytest.approx(before.phi + math.radians(0.05), abs=1e-9)
     early = next(p for p in loading_path.points if p.phi >= math.radians(1.0))
     assert _snap_where_stalled(hinge, early, 1.0, 0.05, lam_target, "load", label) is None
+
+
+def test_a_bend_the_mesh_cannot_resolve_is_said_with_where_it_is(hinge):
+    """The designed state is resolved; a state with one vertex slid across its neighbours (its faces
+    turned over: 180° between neighbouring normals) is said not to be, near that vertex, with the advice
+    to refine the mesh."""
+    from curvefold.studies.physical_path import largest_dihedral, unresolved_bend
+
+    design = hinge.design
+    x = design.surface.to_3d(design.panel_mesh.vertices)
+    assert unresolved_bend(hinge, hinge.model.initial_state()) is None
+    assert largest_dihedral(hinge, hinge.model.initial_state())[0] < 10.0
+    held = np.concatenate([hinge.bottom, hinge.top])
+    inner = np.setdiff1d(
+        np.arange(len(x)), np.concatenate([held, hinge.model.shell.topology.boundary_vertices])
+    )
+    v = inner[np.argmin(np.linalg.norm(x[inner] - x[inner].mean(axis=0), axis=1))]
+    neighbours = np.unique(hinge.model.shell.faces[np.any(hinge.model.shell.faces == v, axis=1)])
+    far = neighbours[np.argmax(np.linalg.norm(x[neighbours] - x[v], axis=1))]
+    slid = x.copy()
+    slid[v] = x[v] + 1.5 * (x[far] - x[v])
+    state = hinge.state_from(slid, np.zeros(hinge.model.shell.n_edges), 0.0)
+    angle, where = largest_dihedral(hinge, state)
+    assert angle > 150.0
+    assert np.linalg.norm(where - slid[v]) < 2.0 * np.linalg.norm(x[far] - x[v])
+    message = unresolved_bend(hinge, state)
+    assert message is not None and "does not resolve the bend" in message and "--mesh-size" in message

@@ -75,6 +75,9 @@ def test_results_folder_is_complete(full_run):
     budget = summary["catalogue_budget"]
     traced = sum(b["points"] for b in summary["branch_catalogue"] if not b["origin"].startswith("mirror"))
     assert budget["complete"] and budget["untraced_seeds"] == [] and budget["traced_points"] == traced > 0
+    # the coarse mesh resolves this short run's bending: neighbouring faces far from folded flat
+    bending = summary["mesh_bending"]
+    assert bending["resolved"] and 0.0 < bending["largest_dihedral_deg"] < bending["limit_deg"]
 
 
 def test_quick_skips_the_catalogue_unless_asked():

@@ -198,6 +198,15 @@ def run(
             f"φ = {j['phi_from_deg']:.2f}°, energy released {j['energy_released']:.3f} N·mm"
         )
     console.print(_route_line(summary["route_to_both_folded"]))
+    bending = summary["mesh_bending"]
+    if not bending["resolved"]:
+        near = ", ".join(f"{v:.1f}" for v in bending["near_mm"])
+        console.print(
+            f"[bold yellow]mesh too coarse for the bending[/]: neighbouring faces fold by "
+            f"{bending['largest_dihedral_deg']:.1f}° at φ = {bending['phi_deg']:.2f}° "
+            f"({bending['found_on']}, near ({near}) mm); beyond {bending['limit_deg']:g}° the element's "
+            "bending measure is off by more than 10 %: rerun with a smaller --mesh-size"
+        )
     budget = summary["catalogue_budget"]
     if budget is not None and not budget["complete"]:
         console.print(

@@ -268,6 +268,22 @@ class Shell:
         P = np.concatenate([self.stencil.sign, self.stencil.kind.astype(float)], axis=1)
         return np.asarray(element.kernels(self.director)["second_forms"](u, P))
 
+    def dihedral_angles(self, x: ArrayLike) -> NDArray[np.float64]:
+        """(ne,) angle [rad] between the normals of the two faces of each edge at positions x (n, 3): 0
+        where the shell is flat across the edge, π where its two faces lie folded onto each other (0 on
+        boundary edges). The element's bending measure sin(ψ/2) (ψ this angle, signed) falls short of
+        the fold it stands for as ψ grows, and breaks at ψ = π, where it changes sign: an edge folded
+        that far is a bend the mesh does not resolve."""
+        x = np.asarray(x, dtype=float)
+        F, ef = self.topology.faces, self.topology.edge_faces
+        n = np.cross(x[F[:, 1]] - x[F[:, 0]], x[F[:, 2]] - x[F[:, 0]])
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        interior = ef[:, 1] >= 0
+        cos = np.einsum("ij,ij->i", n[ef[interior, 0]], n[ef[interior, 1]])
+        out = np.zeros(self.n_edges)
+        out[interior] = np.arccos(np.clip(cos, -1.0, 1.0))
+        return out
+
     def face_energies(
         self, x: ArrayLike, theta: ArrayLike | None = None, stencil: Stencil | None = None
     ) -> FaceEnergies:

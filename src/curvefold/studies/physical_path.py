@@ -50,6 +50,7 @@ from curvefold.studies.hinge import HingeModel, build_hinge_model
 # `model`, `design`, `phi` and `fold_angles`
 __all__ = [
     "SUPERCRITICAL_RELEASE",
+    "UNRESOLVED_DIHEDRAL_DEG",
     "Equilibrium",
     "Jump",
     "PathFollowingFailed",
@@ -57,9 +58,11 @@ __all__ = [
     "critical_point_between",
     "equilibrium_at",
     "is_snap",
+    "largest_dihedral",
     "perturb",
     "physical_path",
     "release_along_mode",
+    "unresolved_bend",
 ]
 
 
@@ -281,6 +284,36 @@ def _snap_where_stalled(
     return landed if is_snap(_jump(hinge, current, landed, STALLED)) else None
 
 
+# neighbouring faces folded further apart than this [deg]: the element's bending measure sin(ψ/2) is then
+# more than 10 % short of the fold ψ it stands for (sin 45° = 0.90·π/4), and it breaks at 180°. The
+# paper's designs on the run's meshes stay below 35° along their paths
+UNRESOLVED_DIHEDRAL_DEG = 90.0
+
+
+def largest_dihedral(hinge: HingeModel, state: State) -> tuple[float, NDArray[np.float64]]:
+    """The largest angle between the normals of neighbouring faces of the panel at `state` [deg], and the
+    midpoint (3,) [mm] of the edge where it is (:meth:`curvefold.mechanics.Shell.dihedral_angles`)."""
+    shell = hinge.model.shell
+    x = hinge.model.positions(state)[: shell.n_vertices]
+    angles = shell.dihedral_angles(x)
+    e = int(np.argmax(angles))
+    return math.degrees(float(angles[e])), x[shell.topology.edges[e]].mean(axis=0)
+
+
+def unresolved_bend(hinge: HingeModel, state: State) -> str | None:
+    """A sentence saying where the mesh does not resolve the shell's bending at `state` (neighbouring
+    faces folded by more than `UNRESOLVED_DIHEDRAL_DEG`), or None where it does."""
+    angle, where = largest_dihedral(hinge, state)
+    if angle <= UNRESOLVED_DIHEDRAL_DEG:
+        return None
+    return (
+        f"neighbouring faces of the mesh are folded by {angle:.1f}° near ({where[0]:.1f}, {where[1]:.1f}, "
+        f"{where[2]:.1f}) mm: the mesh does not resolve the bend there (the element's bending measure is "
+        f"off by more than 10 % beyond {UNRESOLVED_DIHEDRAL_DEG:g}°, and breaks at 180°); rerun on a finer "
+        "mesh (--mesh-size)"
+    )
+
+
 def perturb(hinge: HingeModel, state: State, force: NDArray[np.float64]) -> State:
     """Push the driven handle with a temporary force (3,) [N] at the state's angle, then let go.
 
@@ -389,9 +422,10 @@ def physical_path(
                         hinge, current, sign, phi_tol_deg, lam_target, direction, label
                     )
                     if landed is None:
+                        advice = unresolved_bend(hinge, current.state) or "try a smaller max_step_deg"
                         raise PathFollowingFailed(
                             f"path following stopped at φ = {math.degrees(current.phi):.3f}° on branch "
-                            f"{current.branch} ({stop.value}); try a smaller max_step_deg"
+                            f"{current.branch} ({stop.value}); {advice}"
                         ) from None
                     current = land(_jump(hinge, current, landed, STALLED), landed)
                     break

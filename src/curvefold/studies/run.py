@@ -60,7 +60,14 @@ from curvefold.studies.landscape import (
     deflated_equilibria,
     explore_branches,
 )
-from curvefold.studies.physical_path import Equilibrium, Jump, PhysicalPath, physical_path
+from curvefold.studies.physical_path import (
+    UNRESOLVED_DIHEDRAL_DEG,
+    Equilibrium,
+    Jump,
+    PhysicalPath,
+    largest_dihedral,
+    physical_path,
+)
 from curvefold.studies.pseudocrease_analysis import pseudocrease_band
 from curvefold.studies.records import CHECKPOINT_NAME, Checkpoint, Recovered
 from curvefold.studies.results_folder import ResultsFolder
@@ -284,6 +291,7 @@ def run_study(
         "branches": sorted({r["branch"] for r in rows}),
         "branch_catalogue": [b.summary() for b in catalogue],
         "catalogue_budget": _catalogue_budget(used, catalogue, untraced),
+        "mesh_bending": _mesh_bending(hinge, path, catalogue),
         "deflation": deflation,
         "equilibria": len(rows),
         "resumed_from_points": points_before,
@@ -307,6 +315,28 @@ def run_study(
     (partial / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     folder.publish(plan)
     return summary
+
+
+def _mesh_bending(hinge: HingeModel, path: PhysicalPath, catalogue: list[Branch]) -> dict:
+    """Whether the mesh resolves the bending of every equilibrium found: the largest angle between the
+    normals of neighbouring faces [deg] over the path and the catalogue, where it is (φ [deg], on what,
+    near which point [mm]) and ``resolved`` (at most `UNRESOLVED_DIHEDRAL_DEG`)."""
+    found = [(p.state, p.phi, p.direction) for p in path.points]
+    found += [(p.state, p.phi, f"catalogue ({b.name})") for b in catalogue for p in b.points]
+    worst = None
+    for state, phi, where in found:
+        angle, near = largest_dihedral(hinge, state)
+        if worst is None or angle > worst[0]:
+            worst = (angle, phi, where, near)
+    angle, phi, where, near = worst
+    return {
+        "largest_dihedral_deg": angle,
+        "phi_deg": math.degrees(phi),
+        "found_on": where,
+        "near_mm": [float(v) for v in near],
+        "resolved": angle <= UNRESOLVED_DIHEDRAL_DEG,
+        "limit_deg": UNRESOLVED_DIHEDRAL_DEG,
+    }
 
 
 def _catalogue_budget(options: RunOptions, catalogue: list[Branch], untraced: list[Seed]) -> dict | None:
