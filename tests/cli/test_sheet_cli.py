@@ -53,7 +53,7 @@ def test_sheet_simulate_reports_stability_and_barriers(tmp_path):
 def test_sheet_refuses_bad_input(tmp_path):
     for args, word in (
         (["--theta", "95"], "--theta"),
-        (["--theta", "50,x"], "--theta"),
+        (["--theta", "50,x"], "θ [deg]"),  # the unit in brackets printed as written, not taken as markup
         (["--theta", "65,65", "--spacing", "20"], "spacing"),
         (["--mesh-size", "0"], "--mesh-size"),
         (["--phi-max", "-5"], "--phi-max"),

@@ -61,7 +61,10 @@ BumpWidthOpt = Annotated[
 
 
 def _fail(message: str) -> None:
-    err_console.print(f"[bold red]error:[/] {message}")
+    """Print `message` as written (its units in brackets, e.g. [deg], are not markup) and exit 2."""
+    from rich.markup import escape
+
+    err_console.print(f"[bold red]error:[/] {escape(message)}")
     raise typer.Exit(code=2)
 
 
@@ -121,10 +124,3 @@ def _progress():
         TimeElapsedColumn(),
         console=console,
     )
-
-
-def _run_fail(message: str) -> None:
-    """`run`'s errors: the message as written (its units in brackets, e.g. [deg], are not markup)."""
-    from rich.markup import escape
-
-    _fail(escape(message))

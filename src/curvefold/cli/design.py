@@ -114,7 +114,7 @@ def design(
             thick = handle_thickness if handle_thickness is not None else max(4.0, 4.0 * d.thickness)
             record = write_design(d, folder, FabricationOptions(clearance, thick, slot_depth))
     except (DesignParameterError, InvalidCreaseError, InfeasibleStateError, ValueError) as err:
-        _fail(escape(str(err)))
+        _fail(str(err))
 
     table = Table(title=f"curvefold design [bold]{preset}[/]", show_header=True)
     table.add_column("parameter")

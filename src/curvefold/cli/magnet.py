@@ -31,7 +31,6 @@ from curvefold.cli._common import (
     _design_parameters,
     _fail,
     _progress,
-    _run_fail,
     app,
     console,
 )
@@ -145,7 +144,7 @@ def magnet(
             else magnets.parse_direction(magnet_direction, "--magnet-direction")
         )
     except ValueError as err:
-        _run_fail(str(err))
+        _fail(str(err))
     parameters = {"mesh_size": RUN_MESH_MM, **_design_parameters(preset, locals())}
     thetas: list[float] = []
     if window:
@@ -182,7 +181,7 @@ def magnet(
     try:
         plan = results.inspect(checkpoint)
     except ValueError as err:
-        _run_fail(str(err))
+        _fail(str(err))
 
     def robot(theta_deg: float | None, b_max: float) -> magnets.MagnetHinge:
         design_parameters = dict(parameters) if theta_deg is None else {**parameters, "theta": theta_deg}
@@ -200,13 +199,13 @@ def magnet(
         b_max = field_max or max(magnets.linear_field_estimate_mt(r) for r in robots)
         robots = [robot(th, b_max) for th in (thetas or [None])]
     except (ValueError, DesignParameterError) as err:
-        _run_fail(str(err))
+        _fail(str(err))
     try:
         results.prepare(
             plan, checkpoint, _toml(options), {"curvefold_version": __version__, "options": options}
         )
     except ValueError as err:
-        _run_fail(str(err))
+        _fail(str(err))
     summary: dict = {
         "curvefold_version": __version__,
         "written_by": "curvefold magnet",
@@ -253,7 +252,7 @@ def magnet(
                         ),
                     )
         except (NewtonDidNotConverge, MinimizationDidNotConverge, magnets.RampFailed) as err:
-            _run_fail(f"the solver did not converge; nothing was written beside config.toml.\n{err}")
+            _fail(f"the solver did not converge; nothing was written beside config.toml.\n{err}")
     from curvefold.viz.magnet_figures import plot_actuation_window, plot_rotation_vs_field
 
     partial = results.partial_folder(plan)

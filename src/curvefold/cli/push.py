@@ -25,7 +25,6 @@ from curvefold.cli._common import (
     _check_finite,
     _design_parameters,
     _fail,
-    _run_fail,
     app,
     console,
 )
@@ -121,9 +120,9 @@ def push_switch(
         if on.rest.branch == "2" and load in ("one-handle", "all"):
             loads.append(push_off(switch, on.rest, hands=1, step_mm=step))
     except (DesignParameterError, ValueError) as err:
-        _run_fail(str(err))
+        _fail(str(err))
     except (PathFollowingFailed, NewtonDidNotConverge, MinimizationDidNotConverge, RuntimeError) as err:
-        _run_fail(f"the simulation stopped: {err}")
+        _fail(f"the simulation stopped: {err}")
     elapsed = time.perf_counter() - started
     if load == "on":
         loads = loads[:1]

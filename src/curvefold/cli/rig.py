@@ -24,8 +24,8 @@ from curvefold.cli._common import (
     WidthOpt,
     _check_finite,
     _design_parameters,
+    _fail,
     _progress,
-    _run_fail,
     app,
     console,
 )
@@ -121,7 +121,7 @@ def rig(
     try:
         run = RigRun.from_toml(config) if config is not None else RigRun()
     except (ValueError, TypeError) as err:
-        _run_fail(str(err))
+        _fail(str(err))
     if preset is not None:
         run.preset = preset
     run.design.update(_design_parameters(run.preset, locals()))
@@ -143,12 +143,12 @@ def rig(
     try:
         run.rig.check()
     except (ValueError, TypeError) as err:
-        _run_fail(str(err))
+        _fail(str(err))
     folder = out if out is not None else Path("results") / f"rig-{run.preset}"
     runs = [(run, folder)]
     if compare:
         if run.preset != "reference" or any(k in run.design for k in ("R", "theta")):
-            _run_fail(
+            _fail(
                 "--compare runs the paper's three reference samples: give no preset but reference, and no "
                 "--R or --theta"
             )
@@ -164,7 +164,7 @@ def rig(
             check_rig_folder(r, f)
             r.build_design()
         except ValueError as err:
-            _run_fail(str(err))
+            _fail(str(err))
     paths = []
     with _progress() as progress:
         for r, f in runs:
@@ -184,11 +184,11 @@ def rig(
             try:
                 summary = run_rig(r, f, on_point, lambda text: progress.console.print(text, style="dim"))
             except ValueError as err:
-                _run_fail(str(err))
+                _fail(str(err))
             except OSError as err:
-                _run_fail(f"cannot write the results into {f}: {err}")
+                _fail(f"cannot write the results into {f}: {err}")
             except (NewtonDidNotConverge, MinimizationDidNotConverge, PathFollowingFailed) as err:
-                _run_fail(
+                _fail(
                     f"the solver did not converge; the path up to there is in {f} (summary.json: "
                     f"completed false).\n{err}"
                 )

@@ -23,8 +23,8 @@ from curvefold.cli._common import (
     TOpt,
     WidthOpt,
     _design_parameters,
+    _fail,
     _progress,
-    _run_fail,
     app,
     console,
 )
@@ -118,7 +118,7 @@ def run(
     try:
         options = RunOptions.from_toml(config) if config is not None else RunOptions()
     except (ValueError, TypeError) as err:
-        _run_fail(str(err))
+        _fail(str(err))
     if preset is not None:  # on the command line: replaces the config's preset
         options.preset = preset
     options.design.update(_design_parameters(options.preset, locals()))
@@ -140,12 +140,12 @@ def run(
     try:
         options.check()  # before the progress display, so that a bad option is the only output
     except (ValueError, TypeError) as err:
-        _run_fail(str(err))
+        _fail(str(err))
     folder = out if out is not None else Path("results") / options.preset
     try:  # a folder the run would refuse: the message is the only output, the folder is left as it is
         check_results_folder(options, folder)
     except ValueError as err:
-        _run_fail(str(err))
+        _fail(str(err))
     total = 2 * options.phi_max_deg
     with _progress() as progress:
         task = progress.add_task(f"run {options.preset}", total=total, info="")
@@ -170,14 +170,14 @@ def run(
         try:
             summary = run_study(options, folder, on_point, on_branch, on_note)
         except (ValueError, TypeError) as err:
-            _run_fail(str(err))
+            _fail(str(err))
         except OSError as err:  # the folder became unwritable, or the disk is full, during the run
-            _run_fail(
+            _fail(
                 f"cannot write the results into {folder}: {err}; finished equilibria are kept in "
                 f"{folder}/checkpoint.jsonl as far as it could be written, and a rerun resumes from them"
             )
         except (NewtonDidNotConverge, MinimizationDidNotConverge, PathFollowingFailed) as err:
-            _run_fail(
+            _fail(
                 f"the solver did not converge; finished equilibria are kept in {folder}/checkpoint.jsonl "
                 f"and a rerun resumes from them.\n{err}"
             )

@@ -100,7 +100,7 @@ def sheet(
         rows = summary_table(sh)
         configurations = sh.configurations()
     except ValueError as err:
-        _fail(escape(str(err)))
+        _fail(str(err))
     simulation = None
     if simulate:
         from curvefold.studies.sheet_mechanics import simulate_sheet

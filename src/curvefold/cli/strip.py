@@ -83,7 +83,7 @@ def strip(
         result = design_strip(shape, n, positions=z, R=R, s0=s0, g=g, t=t, theta_range=(theta_min, theta_max))
         record = write_strip(result, out if out is not None else Path(f"strip-{shape.name}"))
     except ValueError as err:
-        _fail(escape(str(err)))
+        _fail(str(err))
     table = Table(title=f"curvefold strip [bold]{escape(shape.name)}[/] ({shape.length:.1f} mm long)")
     for col in ("hinge", "z \\[mm]", "snapped", "θ \\[deg]", "turn \\[deg]"):
         table.add_column(col, justify="right")
@@ -133,7 +133,7 @@ def _simulate(result, folder: Path, record: dict, mesh_size: float) -> bool:
         with console.status(f"simulating the whole strip (mesh {mesh_size:g} mm)"):
             numbers, _, shapes = simulate_strip(result, mesh_size=mesh_size)
     except ValueError as err:
-        _fail(escape(str(err)))
+        _fail(str(err))
     e_sf, e_t = numbers["shape_error_vs_stretch_free"], numbers["shape_error_vs_target"]
     plot_strip_simulated(
         folder / "strip_simulated.png",
@@ -185,4 +185,4 @@ def _read_target(path: Path):
             return StripTarget(path.stem, points)
         except ValueError as err:
             error = err
-    _fail(escape(f"{path}: {error}"))
+    _fail(f"{path}: {error}")
