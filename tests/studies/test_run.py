@@ -77,7 +77,10 @@ def test_results_folder_is_complete(full_run):
     assert budget["complete"] and budget["untraced_seeds"] == [] and budget["traced_points"] == traced > 0
     # the coarse mesh resolves this short run's bending: neighbouring faces far from folded flat
     bending = summary["mesh_bending"]
-    assert bending["resolved"] and 0.0 < bending["largest_dihedral_deg"] < bending["limit_deg"]
+    for part in ("path", "catalogue"):
+        assert (
+            bending[part]["resolved"] and 0.0 < bending[part]["largest_dihedral_deg"] < bending["limit_deg"]
+        )
 
 
 def test_quick_skips_the_catalogue_unless_asked():

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from curvefold.cli._common import (
@@ -199,14 +200,16 @@ def run(
         )
     console.print(_route_line(summary["route_to_both_folded"]))
     bending = summary["mesh_bending"]
-    if not bending["resolved"]:
-        near = ", ".join(f"{v:.1f}" for v in bending["near_mm"])
-        console.print(
-            f"[bold yellow]mesh too coarse for the bending[/]: neighbouring faces fold by "
-            f"{bending['largest_dihedral_deg']:.1f}° at φ = {bending['phi_deg']:.2f}° "
-            f"({bending['found_on']}, near ({near}) mm); beyond {bending['limit_deg']:g}° the element's "
-            "bending measure is off by more than 10 %: rerun with a smaller --mesh-size"
-        )
+    for part in ("path", "catalogue"):
+        worst = bending[part]
+        if worst is not None and not worst["resolved"]:
+            near = ", ".join(f"{v:.1f}" for v in worst["near_mm"])
+            console.print(
+                f"[bold yellow]mesh too coarse for the bending ({part})[/]: neighbouring faces fold by "
+                f"{worst['largest_dihedral_deg']:.1f}° at φ = {worst['phi_deg']:.2f}° "
+                f"({escape(worst['found_on'])}, near ({near}) mm); beyond {bending['limit_deg']:g}° the "
+                "element's bending measure is off by more than 10 %: rerun with a smaller --mesh-size"
+            )
     budget = summary["catalogue_budget"]
     if budget is not None and not budget["complete"]:
         console.print(

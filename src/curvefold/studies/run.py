@@ -318,23 +318,31 @@ def run_study(
 
 
 def _mesh_bending(hinge: HingeModel, path: PhysicalPath, catalogue: list[Branch]) -> dict:
-    """Whether the mesh resolves the bending of every equilibrium found: the largest angle between the
-    normals of neighbouring faces [deg] over the path and the catalogue, where it is (φ [deg], on what,
-    near which point [mm]) and ``resolved`` (at most `UNRESOLVED_DIHEDRAL_DEG`)."""
-    found = [(p.state, p.phi, p.direction) for p in path.points]
-    found += [(p.state, p.phi, f"catalogue ({b.name})") for b in catalogue for p in b.points]
-    worst = None
-    for state, phi, where in found:
-        angle, near = largest_dihedral(hinge, state)
-        if worst is None or angle > worst[0]:
-            worst = (angle, phi, where, near)
-    angle, phi, where, near = worst
+    """Whether the mesh resolves the bending of the equilibria found, on the physical path and in the
+    catalogue apart (the catalogue's unstable branches may bend far more sharply than the path does):
+    for each, the largest angle between the normals of neighbouring faces [deg], where it is (φ [deg],
+    on what, near which point [mm]) and ``resolved`` (at most `UNRESOLVED_DIHEDRAL_DEG`); None for a
+    catalogue not traced."""
+
+    def largest(found: list[tuple]) -> dict | None:
+        best = None
+        for state, phi, where in found:
+            angle, near = largest_dihedral(hinge, state)
+            if best is None or angle > best["largest_dihedral_deg"]:
+                best = {
+                    "largest_dihedral_deg": angle,
+                    "phi_deg": math.degrees(phi),
+                    "found_on": where,
+                    "near_mm": [float(v) for v in near],
+                    "resolved": angle <= UNRESOLVED_DIHEDRAL_DEG,
+                }
+        return best
+
+    on_path = [(p.state, p.phi, p.direction) for p in path.points]
+    in_catalogue = [(p.state, p.phi, f"catalogue ({b.name})") for b in catalogue for p in b.points]
     return {
-        "largest_dihedral_deg": angle,
-        "phi_deg": math.degrees(phi),
-        "found_on": where,
-        "near_mm": [float(v) for v in near],
-        "resolved": angle <= UNRESOLVED_DIHEDRAL_DEG,
+        "path": largest(on_path),
+        "catalogue": largest(in_catalogue),
         "limit_deg": UNRESOLVED_DIHEDRAL_DEG,
     }
 
