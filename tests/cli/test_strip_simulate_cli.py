@@ -44,3 +44,9 @@ def test_strip_simulate_refuses_a_bad_mesh_size(tmp_path):
         app, ["strip", "U", "--simulate", "--mesh-size", "-1", "--out", str(tmp_path / "b")]
     )
     assert result.exit_code == 2 and "--mesh-size" in result.output and "Traceback" not in result.output
+
+
+def test_snap_in_turn_needs_the_simulation(tmp_path):
+    result = runner.invoke(app, ["strip", "U", "--snap-in-turn", "--out", str(tmp_path / "c")])
+    assert result.exit_code == 2 and "--snap-in-turn needs --simulate" in result.output
+    assert not (tmp_path / "c").exists()

@@ -38,3 +38,21 @@ def test_a_small_strip_relaxes_stably_with_each_hinge_at_its_own_rest_turn():
     error = record["shape_error_vs_stretch_free"]["max_mm"]
     assert 0.0 < error < swing + strip.g  # + the hinges' relaxed slide, of the order of g at most
     assert shapes["simulated"].shape == shapes["target"].shape
+
+
+def test_snapping_a_strip_hinge_by_hinge_sets_it_as_the_whole_strip_relaxes():
+    """The three-hinge strip set by hand, hinge after hinge in place (the rest of the strip free): each
+    snaps onto its folded branch without moving a neighbour, and when let go rests where the whole strip
+    relaxed as snapped puts it — two computations (a continuation with its stable state solved at M = 0,
+    and a minimisation of the whole strip) that agree to 0.01° (the driven segment is the planar handle,
+    the relaxed strip's segments are free)."""
+    from curvefold.studies.strip_whole import snap_in_turn
+
+    target = polyline_target("s", [(0, 0), (90, 0), (150, 50), (210, 0), (300, 0)])
+    result = snap_in_turn(design_strip(target, 3), mesh_size=MESH)
+    assert result["all_set"]
+    assert [s["intended"] for s in result["steps"]] == ["FDD", "FFD", "FFF"]
+    for step in result["steps"]:
+        assert step["completed"] and step["rests_folded"] and step["barrier"] > 0
+        assert step["configuration_at_phi_max"] == step["intended"]
+        assert step["rest_turn_deg"] == pytest.approx(step["relaxed_whole_turn_deg"], abs=0.01)

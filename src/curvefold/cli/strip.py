@@ -50,13 +50,22 @@ def strip(
         ),
     ] = False,
     mesh_size: Annotated[float, typer.Option(help="Panel mesh edge length for --simulate \\[mm].")] = 3.0,
+    snap_in_turn: Annotated[
+        bool,
+        typer.Option(
+            help="With --simulate: also set the strip by hand, its snapped hinges one after another, each "
+            "driven in place past its fold and let go (minutes: one path per hinge)."
+        ),
+    ] = False,
 ) -> None:
     """Solve each hinge's θ so that the snapped strip follows the target; write its crease pattern.
 
     Writes pattern.svg/.dxf/.png (true scale), strip.png (target against design, with the error) and
     strip.json; with --simulate also strip_simulated.png (target, stretch-free and simulated shapes) and
-    the simulation's numbers in strip.json ("simulation"). Exit code 1 when neighbouring hinges' creases
-    overlap in the pattern, or when the simulated strip did not converge or is not stable.
+    the simulation's numbers in strip.json ("simulation"; with --snap-in-turn also "snap_in_turn": each
+    hinge's barrier, where it rests when let go, whether it moved a neighbour). Exit code 1 when
+    neighbouring hinges' creases overlap in the pattern, or when the simulated strip did not converge, is
+    not stable, or was not set hinge by hinge as designed.
     """
     from curvefold.designs.strip import design_strip, heart, letter_p, letter_u, write_strip
 
@@ -64,6 +73,8 @@ def strip(
         _check_finite(name, value)
     if not mesh_size > 0:
         _fail(f"--mesh-size = {mesh_size:g} is out of range: it must be > 0 mm")
+    if snap_in_turn and not simulate:
+        _fail("--snap-in-turn needs --simulate")
     if target in TARGETS:
         if not size > 0:
             _fail(f"--size = {size:g} is out of range: it must be > 0 mm")
@@ -114,6 +125,8 @@ def strip(
     folder = out if out is not None else Path(f"strip-{shape.name}")
     if simulate and ok:
         ok = _simulate(result, folder, record, mesh_size)
+        if snap_in_turn:
+            ok = _snap_in_turn(result, folder, record, mesh_size) and ok
     elif simulate:
         console.print("[bold red]not simulated[/]: the pattern's creases overlap")
     console.print(f"wrote {len(record['files'])} files: {', '.join(record['files'])}")
@@ -169,6 +182,37 @@ def _simulate(result, folder: Path, record: dict, mesh_size: float) -> bool:
         )
     console.print(escape(numbers["contact"]))
     return good
+
+
+def _snap_in_turn(result, folder: Path, record: dict, mesh_size: float) -> bool:
+    """Set the strip hinge by hinge (:func:`~curvefold.studies.strip_whole.snap_in_turn`), add it to
+    strip.json and print each step; whether every hinge snapped, rests folded and moved no neighbour."""
+    import json
+
+    from curvefold.studies.strip_whole import snap_in_turn
+
+    with console.status(f"setting the strip hinge by hinge (mesh {mesh_size:g} mm)"):
+        numbers = snap_in_turn(result, mesh_size=mesh_size)
+    record["snap_in_turn"] = numbers
+    (folder / "strip.json").write_text(json.dumps(record, indent=2, ensure_ascii=False))
+    for s in numbers["steps"]:
+        fmt = lambda x: "—" if x is None else f"{x:.2f}"  # noqa: E731
+        moved = (
+            ""
+            if s["configuration_at_phi_max"] == s["intended"]
+            else (f"; [bold red]the strip is {s['configuration_at_phi_max']}, not {s['intended']}[/]")
+        )
+        stopped = "" if s["completed"] else f"; [bold red]path stopped[/]: {escape(s['failure'])}"
+        console.print(
+            f"hinge {s['hinge']}: barrier {fmt(s['barrier'])} N·mm; let go it rests at "
+            f"{fmt(s['rest_turn_deg'])}° (the whole strip relaxed: {s['relaxed_whole_turn_deg']:.2f}°)"
+            + ("" if s["rests_folded"] else " [bold red]— not folded[/]")
+            + moved
+            + stopped
+        )
+    verdict = "[green]set as designed[/]" if numbers["all_set"] else "[bold red]not set as designed[/]"
+    console.print(f"hinge by hinge: {verdict}")
+    return bool(numbers["all_set"])
 
 
 def _read_target(path: Path):

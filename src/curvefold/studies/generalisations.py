@@ -17,6 +17,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
@@ -26,7 +27,12 @@ from curvefold.mechanics.minimize import minimize
 from curvefold.studies.folded_state import folded_rest_state
 from curvefold.studies.hinge import HingeModel, build_hinge_model
 from curvefold.studies.physical_path import PhysicalPath, physical_path
-from curvefold.studies.stable_states import distinct_stable_states, path_row, stable_states_on_path
+from curvefold.studies.stable_states import (
+    distinct_stable_states,
+    path_row,
+    solved_at_zero_moment,
+    stable_states_on_path,
+)
 
 __all__ = ["OneHandleState", "hinge_transition", "relax_one_handle", "transition_summary"]
 
@@ -79,7 +85,8 @@ def transition_summary(hinge: HingeModel, path: PhysicalPath, branch: str, rest:
             lowest stable state the path found on `branch`, if any).
 
     Returns:
-        ``stable_states`` of the released handle along the path, merged; ``barrier``: the highest energy
+        ``stable_states`` of the released handle along the path, each solved where M = 0 (as
+        `curvefold run` solves them), merged; ``barrier``: the highest energy
         on loading before it lands on `branch`, above the start (None if it never lands there);
         ``first_barrier``: the highest energy on loading before its first snap onto another branch
         than the start's, above the start (None without one: a landing on the start's own branch is
@@ -90,7 +97,11 @@ def transition_summary(hinge: HingeModel, path: PhysicalPath, branch: str, rest:
         ``return_moment``: the most negative on unloading while on it, below `rest`'s angle; ``jumps``.
     """
     rows = [path_row(hinge, p) for p in path.points]
-    stable = distinct_stable_states(stable_states_on_path(rows))
+    brackets = [
+        ((a.phi, ra["moment"], a.state), (b.phi, rb["moment"], b.state))
+        for (a, ra), (b, rb) in pairwise(zip(path.points, rows, strict=True))
+    ]
+    stable = distinct_stable_states(solved_at_zero_moment(hinge, brackets, stable_states_on_path(rows)))
     loading = [r for r in rows if r["direction"] == "load"]
     landed = next((i for i, r in enumerate(loading) if r["branch"] == branch), None)
     barrier = None if landed is None else max(r["energy"] for r in loading[:landed]) - loading[0]["energy"]

@@ -18,9 +18,13 @@ import math
 import numpy as np
 
 from curvefold.designs.strip import Strip, _placement, strip_apex, strip_sheet, to_fold_plane
-from curvefold.studies.sheet_mechanics import SheetRelaxation, relax_configuration
+from curvefold.studies.sheet_mechanics import SheetRelaxation, hinge_in_place, relax_configuration
 
-__all__ = ["simulate_strip"]
+__all__ = ["simulate_strip", "snap_in_turn"]
+
+# each hinge is driven this far past its stretch-free fold [deg] (at most 170°), as the application
+# presets are: the loading path has to go beyond the fold to snap onto it
+PAST_FOLD_DEG = 40.0
 
 
 def _errors(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
@@ -105,3 +109,58 @@ def simulate_strip(
     }
     shapes = {"s": s, "target": target, "stretch_free": place(designed), "simulated": sim2}
     return record, relaxed, shapes
+
+
+def snap_in_turn(strip: Strip, mesh_size: float = 3.0, max_step_deg: float = 4.0) -> dict:
+    """The strip set as a hand sets it: its snapped hinges one after another along it, each driven in
+    place (:func:`~curvefold.studies.sheet_mechanics.hinge_in_place`: its lower segment held, the rest of
+    the strip free) from designed to `PAST_FOLD_DEG` past its fold and back, with the hinges set before
+    it folded and the others designed. Angles deg, energies N·mm (the whole strip's).
+
+    Returns:
+        ``steps``, one per snapped hinge in order: ``hinge``, ``completed`` (the path did not stop; else
+        ``failure``), ``barrier`` (to its folded branch, above the start; None if it never got there),
+        ``first_barrier``, ``rests_folded`` and ``rest_turn_deg`` (a stable state of the released
+        hinge on its folded branch, found on the way back: where it rests when let go, against
+        ``relaxed_whole_turn_deg``, the same hinge in the whole strip relaxed as snapped),
+        ``configuration_at_phi_max`` against ``intended`` ("F"/"D" per hinge: a neighbour knocked out
+        of its state by the snap shows there); ``all_set`` (every step rests folded, none moved a
+        neighbour), ``mesh_size_mm``.
+    """
+    sheet = strip_sheet(strip)
+    snapped = [bool(f) for f in strip.snapped]
+    whole = relax_configuration(sheet, tuple(snapped), mesh_size=mesh_size)
+    done = [False] * len(snapped)
+    steps = []
+    for i in (k for k, f in enumerate(snapped) if f):
+        fold = math.degrees(sheet.hinges[i].design.states[1].handle_rotation)
+        r = hinge_in_place(
+            sheet,
+            i,
+            tuple(done),
+            mesh_size,
+            phi_max_deg=min(fold + PAST_FOLD_DEG, 170.0),
+            max_step_deg=max_step_deg,
+        )
+        rests = [s for s in r["stable_states"] if s["branch"] == "2"]
+        intended = "".join("F" if (d or k == i) else "D" for k, d in enumerate(done))
+        steps.append(
+            {
+                "hinge": i + 1,
+                "completed": r["completed"],
+                "failure": r["failure"],
+                "barrier": r["barrier"],
+                "first_barrier": r["first_barrier"],
+                "rests_folded": bool(rests),
+                "rest_turn_deg": min(rests, key=lambda s: s["energy"])["phi_deg"] if rests else None,
+                "relaxed_whole_turn_deg": whole.hinges[i]["rotation_deg"],
+                "configuration_at_phi_max": r["configuration"]["at_phi_max"],
+                "intended": intended,
+                "wall_time_s": r["wall_time_s"],
+            }
+        )
+        done[i] = True
+    all_set = all(
+        s["completed"] and s["rests_folded"] and s["configuration_at_phi_max"] == s["intended"] for s in steps
+    )
+    return {"steps": steps, "all_set": all_set, "mesh_size_mm": float(mesh_size)}
