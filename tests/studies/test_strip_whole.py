@@ -55,4 +55,5 @@ def test_snapping_a_strip_hinge_by_hinge_sets_it_as_the_whole_strip_relaxes():
     for step in result["steps"]:
         assert step["completed"] and step["rests_folded"] and step["barrier"] > 0
         assert step["configuration_at_phi_max"] == step["intended"]
+        assert step["rest_bracket_deg"] == 0.0  # solved where M = 0, not interpolated
         assert step["rest_turn_deg"] == pytest.approx(step["relaxed_whole_turn_deg"], abs=0.01)

@@ -86,7 +86,8 @@ def transition_summary(hinge: HingeModel, path: PhysicalPath, branch: str, rest:
 
     Returns:
         ``stable_states`` of the released handle along the path, each solved where M = 0 (as
-        `curvefold run` solves them), merged; ``barrier``: the highest energy
+        `curvefold run` solves them), merged; ``bracket_deg`` is 0 for a solved one, else the width of
+        the step it was interpolated in (where the solve failed); ``barrier``: the highest energy
         on loading before it lands on `branch`, above the start (None if it never lands there);
         ``first_barrier``: the highest energy on loading before its first snap onto another branch
         than the start's, above the start (None without one: a landing on the start's own branch is
@@ -134,7 +135,10 @@ def transition_summary(hinge: HingeModel, path: PhysicalPath, branch: str, rest:
         back = min([*(r["moment"] for r in way_back), left.moment_before])
     return {
         "stable_states": [
-            {k: s[k] for k in ("branch", "phi_deg", "energy", "stretching", "bending", "found_on")}
+            {
+                **{k: s[k] for k in ("branch", "phi_deg", "energy", "stretching", "bending", "found_on")},
+                "bracket_deg": s.get("bracket_deg", 0.0),
+            }
             for s in stable
         ],
         "barrier": barrier,

@@ -122,7 +122,8 @@ def snap_in_turn(strip: Strip, mesh_size: float = 3.0, max_step_deg: float = 4.0
         ``failure``), ``barrier`` (to its folded branch, above the start; None if it never got there),
         ``first_barrier``, ``rests_folded`` and ``rest_turn_deg`` (a stable state of the released
         hinge on its folded branch, found on the way back: where it rests when let go, against
-        ``relaxed_whole_turn_deg``, the same hinge in the whole strip relaxed as snapped),
+        ``relaxed_whole_turn_deg``, the same hinge in the whole strip relaxed as snapped;
+        ``rest_bracket_deg`` 0 where it was solved at M = 0, else the step it was interpolated in),
         ``configuration_at_phi_max`` against ``intended`` ("F"/"D" per hinge: a neighbour knocked out
         of its state by the snap shows there); ``all_set`` (every step rests folded, none moved a
         neighbour), ``mesh_size_mm``.
@@ -143,6 +144,7 @@ def snap_in_turn(strip: Strip, mesh_size: float = 3.0, max_step_deg: float = 4.0
             max_step_deg=max_step_deg,
         )
         rests = [s for s in r["stable_states"] if s["branch"] == "2"]
+        rest = min(rests, key=lambda s: s["energy"]) if rests else None
         intended = "".join("F" if (d or k == i) else "D" for k, d in enumerate(done))
         steps.append(
             {
@@ -152,7 +154,8 @@ def snap_in_turn(strip: Strip, mesh_size: float = 3.0, max_step_deg: float = 4.0
                 "barrier": r["barrier"],
                 "first_barrier": r["first_barrier"],
                 "rests_folded": bool(rests),
-                "rest_turn_deg": min(rests, key=lambda s: s["energy"])["phi_deg"] if rests else None,
+                "rest_turn_deg": rest["phi_deg"] if rest else None,
+                "rest_bracket_deg": rest["bracket_deg"] if rest else None,
                 "relaxed_whole_turn_deg": whole.hinges[i]["rotation_deg"],
                 "configuration_at_phi_max": r["configuration"]["at_phi_max"],
                 "intended": intended,
