@@ -45,6 +45,7 @@ __all__ = [
     "heart",
     "letter_p",
     "letter_u",
+    "planar_placement",
     "polyline_target",
     "strip_apex",
     "strip_polygon",
@@ -181,7 +182,7 @@ def strip_polygon(
     return vertices[piece] + along[:, None] * direction, vertices
 
 
-def _placement(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def planar_placement(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The proper 2D rigid motion (rotation (2, 2), translation (2,)) taking `source` onto `target` in
     least squares (Kabsch)."""
     cs, ct = source.mean(axis=0), target.mean(axis=0)
@@ -410,7 +411,7 @@ def design_strip(
 
     def residual(psi: np.ndarray) -> np.ndarray:
         points = shape(psi)
-        rotation, shift = _placement(points, goal)
+        rotation, shift = planar_placement(points, goal)
         return (points @ rotation.T + shift - goal).ravel()
 
     if snapped.any():
@@ -422,7 +423,7 @@ def design_strip(
     theta = np.full(n_hinges, float(theta_unsnapped))
     theta[snapped] = 90.0 - np.degrees(psi) / 4
     points = shape(psi)
-    placement = _placement(points, goal)
+    placement = planar_placement(points, goal)
     placed = points @ placement[0].T + placement[1]
     rms = float(np.sqrt(np.mean(np.sum((placed - goal) ** 2, axis=1))))
     tol = 1e-6

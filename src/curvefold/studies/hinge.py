@@ -36,6 +36,7 @@ from curvefold.mechanics import (
 )
 
 __all__ = [
+    "CreaseFaces",
     "Feet",
     "HingeModel",
     "Supports",
@@ -292,8 +293,8 @@ class HingeModel:
         return {k: float(np.mean(v if signed else np.abs(v))) for k, v in folds.items()}
 
     @cached_property
-    def _crease_faces(self) -> _CreaseFaces:
-        return _CreaseFaces(self.design, self.model.shell.faces, self.bottom, self.top)
+    def _crease_faces(self) -> CreaseFaces:
+        return CreaseFaces(self.design, self.model.shell.faces, self.bottom, self.top)
 
 
 def _crease_centre(crease) -> np.ndarray:
@@ -303,7 +304,7 @@ def _crease_centre(crease) -> np.ndarray:
     return np.array([np.interp(along[-1] / 2, along, crease.xyz[:, k]) for k in range(3)])
 
 
-class _CreaseFaces:
+class CreaseFaces:
     """The panel faces along each crease, their crease edge and the handle surface's normal there: what a
     fold measurement needs that does not change with the state (the surface normals cost 50 ms at 2 mm)."""
 
@@ -452,7 +453,7 @@ def add_crease_springs(model: Model, design: Design, supports: Supports) -> None
     bottom, top = crease_vertices(design)
     folded = design.states[1]
     rotation = Rotation.from_rotvec(folded.handle_rotation * design.hinge_axis[1]).as_matrix()
-    crease_faces = _CreaseFaces(design, model.shell.faces, bottom, top)
+    crease_faces = CreaseFaces(design, model.shell.faces, bottom, top)
     signs = {k: np.mean(v) for k, v in crease_faces.folds(folded.panel_points, rotation).items()}
     rest = math.radians(supports.crease_rest_deg)
     for name, vertices_on in ((design.lower.name, bottom), (design.upper.name, top)):

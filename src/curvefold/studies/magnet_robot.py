@@ -84,6 +84,7 @@ from curvefold.mechanics.loads import area_load_forces
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.mechanics.rigid_body import FIXED, FREE
 from curvefold.studies.branch_names import labeller
+from curvefold.studies.checks import positive
 from curvefold.studies.hinge import (
     HingeModel,
     Supports,
@@ -96,7 +97,6 @@ from curvefold.studies.magnets import (
     NMM_PER_AM2_T,
     Magnet,
     RampFailed,
-    _positive,
     add_magnet,
     parse_direction,
 )
@@ -330,9 +330,9 @@ def build_free_robot(
     if friction not in ("stick", "none"):
         raise ValueError(f"friction must be 'stick' or 'none', got {friction!r}")
     direction = parse_direction(field_direction)
-    field_max = _positive(field_max_mt, "field_max_mt", "mT")
-    strength = _positive(moment, "moment", "A·m²")
-    rho = _positive(density, "density", "kg/m³")
+    field_max = positive(field_max_mt, "field_max_mt", "mT")
+    strength = positive(moment, "moment", "A·m²")
+    rho = positive(density, "density", "kg/m³")
     hinge = build_hinge_model(design, supports=Supports())
     standing = crease_feet(design, "ground")
     axis, feet, along, up = standing.axis, standing.points, standing.along, standing.up
@@ -834,7 +834,7 @@ def free_robot_ramp(
     ):
         raise ValueError(f"until_actuated must be an integer ≥ 0, got {until_actuated!r}")
     bmax = robot.field_max_mt
-    tol = 1e-3 * bmax if field_tol_mt is None else _positive(field_tol_mt, "field_tol_mt", "mT")
+    tol = 1e-3 * bmax if field_tol_mt is None else positive(field_tol_mt, "field_tol_mt", "mT")
     ramp = FreeRobotRamp([], [], [], bmax, robot.friction, robot.weight)
 
     stuck = [None, 0]  # the field of the last points and how many in a row were recorded there
@@ -1047,7 +1047,7 @@ def free_crawling_bias(robot: FreeRobot, point: RobotPoint, field_mt: float = 1.
     prediction for the same state: the field exerts no net force, its torque τ = m_net × B is carried by
     the feet, ΔN_top = −τ·(ê × n̂)/d = −ΔN_bottom (the held model's
     :func:`~curvefold.studies.magnets.crawling_bias`, here with the free robot's net moment and feet)."""
-    b = _positive(field_mt, "field_mt", "mT")
+    b = positive(field_mt, "field_mt", "mT")
     cm = robot.contact_model(point.contacts, point.edges)
     base = point.field_mt * robot.field_direction + b * robot.along  # [mT]
     total = float(np.linalg.norm(base))

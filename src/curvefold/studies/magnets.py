@@ -56,6 +56,7 @@ from curvefold.mechanics import (
 from curvefold.mechanics.minimize import minimize
 from curvefold.mechanics.rigid_body import FREE, _Body
 from curvefold.studies.branch_names import labeller
+from curvefold.studies.checks import positive
 from curvefold.studies.hinge import HingeModel, Supports, build_hinge_model
 from curvefold.studies.physical_path import critical_point_between, equilibrium_at, release_along_mode
 
@@ -97,16 +98,6 @@ def _vector(value: ArrayLike, name: str, unit: bool = False) -> NDArray[np.float
             raise ValueError(f"{name} must be a non-zero vector, got {v.tolist()}")
         v = v / norm
     return v
-
-
-def _positive(value: object, name: str, unit: str) -> float:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, numbers.Real)
-        or not (math.isfinite(value) and value > 0)
-    ):
-        raise ValueError(f"{name} must be a positive finite number [{unit}], got {value!r}")
-    return float(value)
 
 
 def parse_direction(text: str | ArrayLike, name: str = "field_direction") -> NDArray[np.float64]:
@@ -161,7 +152,7 @@ def magnet_couple(
     [N·mm] under any rigid motion of its body, with B = `field_tesla` [T] and the points `arm_mm` apart
     along m about `center` (default: the magnet's position)."""
     B = _vector(field_tesla, "field")
-    arm = _positive(arm_mm, "arm_mm", "mm")
+    arm = positive(arm_mm, "arm_mm", "mm")
     c = _vector(magnet.position if center is None else center, "position")
     m = np.asarray(magnet.moment)
     force = NMM_PER_AM2_T * magnet.strength * B / arm
@@ -258,7 +249,7 @@ def build_magnet_hinge(
             so this magnet changes the net moment and the energy, not the path.
     """
     direction = parse_direction(field_direction)
-    field_max = _positive(field_max_mt, "field_max_mt", "mT")
+    field_max = positive(field_max_mt, "field_max_mt", "mT")
     hinge = build_hinge_model(design, supports=Supports() if supports is None else supports)
     handle = hinge.handle
     # the top handle is turned by its magnet, not driven: its rotation becomes an unknown (the model
@@ -276,7 +267,7 @@ def build_magnet_hinge(
                 f"{handle.axis.round(6).tolist()}: a magnet perpendicular to both does not exist; give the "
                 "top magnet explicitly or another field direction"
             )
-        top = Magnet(tuple(_positive(moment, "moment", "A·m²") * drive / np.linalg.norm(drive)))
+        top = Magnet(tuple(positive(moment, "moment", "A·m²") * drive / np.linalg.norm(drive)))
     elif not isinstance(top, Magnet):
         raise ValueError(f"top must be a Magnet or None, got {top!r}")
     if top.position is None:
@@ -503,7 +494,7 @@ def linear_field_estimate_mt(mh: MagnetHinge, rotation_deg: float = 5.0) -> floa
             "the field does not turn the top handle at all (no torque about the hinge axis: is the magnet "
             "along the field?), so no field scale can be estimated; give field_max_mt"
         )
-    return math.radians(_positive(rotation_deg, "rotation_deg", "deg")) / rate * mh.field_max_mt
+    return math.radians(positive(rotation_deg, "rotation_deg", "deg")) / rate * mh.field_max_mt
 
 
 def field_ramp(
@@ -538,7 +529,7 @@ def field_ramp(
         raise ValueError(f"mh must be a MagnetHinge (build_magnet_hinge), got {mh!r}")
     if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 2:
         raise ValueError(f"steps must be an integer ≥ 2, got {steps!r}")
-    tol = 1e-3 * mh.field_max_mt if field_tol_mt is None else _positive(field_tol_mt, "field_tol_mt", "mT")
+    tol = 1e-3 * mh.field_max_mt if field_tol_mt is None else positive(field_tol_mt, "field_tol_mt", "mT")
     model = mh.model
     hinge = mh.hinge
     ramp = FieldRamp([], [], mh.field_max_mt, mh.top.strength)

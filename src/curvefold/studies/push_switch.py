@@ -56,7 +56,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -77,6 +76,7 @@ from curvefold.mechanics.loads import area_load_forces
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.mechanics.rigid_body import FIXED, PRESCRIBED
 from curvefold.studies.branch_names import FOLDED_FRACTION, labeller
+from curvefold.studies.checks import positive
 from curvefold.studies.hinge import (
     HingeModel,
     Supports,
@@ -386,8 +386,8 @@ def build_push_switch(
     """
     if not isinstance(design, Design):
         raise ValueError(f"design must be a curvefold Design (e.g. presets.push_switch()), got {design!r}")
-    radius = _positive(indenter_radius_mm, "indenter_radius_mm", "mm")
-    rho = _positive(density, "density", "kg/m³")
+    radius = positive(indenter_radius_mm, "indenter_radius_mm", "mm")
+    rho = positive(density, "density", "kg/m³")
     hinge = build_hinge_model(design, supports=Supports())
     standing = crease_feet(design, "base")
     axis, feet, along, up = standing.axis, standing.points, standing.along, standing.up
@@ -434,16 +434,6 @@ def build_push_switch(
         top,
         tabs,
     )
-
-
-def _positive(value, name: str, unit: str) -> float:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, numbers.Real)
-        or not (math.isfinite(value) and value > 0)
-    ):
-        raise ValueError(f"{name} must be a positive finite number [{unit}], got {value!r}")
-    return float(value)
 
 
 def hessian_zero_modes(drive: SwitchDrive, state: State, k: int = 5) -> dict:
@@ -755,9 +745,9 @@ def push_on(
     """
     if not isinstance(switch, PushSwitch):
         raise ValueError(f"switch must be a PushSwitch (build_push_switch), got {type(switch).__name__}")
-    travel = 2.5 * switch.height if travel_mm is None else _positive(travel_mm, "travel_mm", "mm")
-    step = _positive(step_mm, "step_mm", "mm")
-    tol = _positive(tol_mm, "tol_mm", "mm")
+    travel = 2.5 * switch.height if travel_mm is None else positive(travel_mm, "travel_mm", "mm")
+    step = positive(step_mm, "step_mm", "mm")
+    tol = positive(tol_mm, "tol_mm", "mm")
     if not tol < step < travel:
         raise ValueError(f"step_mm must lie between tol_mm and travel_mm ({tol:g}, {travel:g}), got {step!r}")
     return _push(switch, switch.drive("on", travel, step, tol), travel, None, on_point)
@@ -805,8 +795,8 @@ def push_off(
         raise ValueError(f"hands must be 1 or 2, got {hands!r}")
     if not isinstance(on, SwitchRest):
         raise ValueError(f"on must be a SwitchRest (push_on(...).rest), got {type(on).__name__}")
-    step = _positive(step_mm, "step_mm", "mm")
-    tol = _positive(tol_mm, "tol_mm", "mm")
+    step = positive(step_mm, "step_mm", "mm")
+    tol = positive(tol_mm, "tol_mm", "mm")
     rest = switch.rest()
     psi_top = float(rest.psi(on.state)[TOP])
     if not psi_top > 0:

@@ -57,7 +57,7 @@ from curvefold.mechanics.linalg import SingularMatrixError, factorize
 from curvefold.mechanics.minimize import MinimizationDidNotConverge, minimize
 from curvefold.studies.branch_names import FOLDED_FRACTION, fold_label
 from curvefold.studies.generalisations import transition_summary
-from curvefold.studies.hinge import HingeModel, _CreaseFaces, crease_vertices
+from curvefold.studies.hinge import CreaseFaces, HingeModel, crease_vertices
 from curvefold.studies.physical_path import PathFollowingFailed, PhysicalPath, physical_path
 
 __all__ = [
@@ -149,13 +149,13 @@ class SheetModel:
         return _axis_angle(motion[:3, :3], self.designs[j].hinge_axis[1])
 
     @cached_property
-    def _crease_faces(self) -> list[_CreaseFaces]:
+    def _crease_faces(self) -> list[CreaseFaces]:
         out = []
         faces = self.model.shell.faces
         for j, d in enumerate(self.designs):
             local = faces[self.faces_of(j)] - self.vertex_start[j]
             bottom, top = crease_vertices(d)
-            out.append(_CreaseFaces(d, local, bottom, top))
+            out.append(CreaseFaces(d, local, bottom, top))
         return out
 
     def hinge_folds(self, state: State, j: int) -> dict[str, float]:
@@ -382,9 +382,9 @@ class SheetHingeModel(HingeModel):
     sheet_model: SheetModel | None = None
 
     @cached_property
-    def _crease_faces(self) -> _CreaseFaces:
+    def _crease_faces(self) -> CreaseFaces:
         m = len(self.design.panel_mesh.faces)
-        return _CreaseFaces(self.design, self.model.shell.faces[:m], self.bottom, self.top)
+        return CreaseFaces(self.design, self.model.shell.faces[:m], self.bottom, self.top)
 
 
 def sheet_hinge_model(

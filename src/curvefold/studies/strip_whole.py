@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from curvefold.designs.strip import Strip, _placement, strip_apex, strip_sheet, to_fold_plane
+from curvefold.designs.strip import Strip, planar_placement, strip_apex, strip_sheet, to_fold_plane
 from curvefold.studies.sheet_mechanics import SheetRelaxation, hinge_in_place, relax_configuration
 
 __all__ = ["simulate_strip", "snap_in_turn"]
@@ -63,7 +63,7 @@ def simulate_strip(
     place = lambda p: to_fold_plane(strip, p) @ rotation.T + shift  # noqa: E731
     target = strip.target.at(s)
     sim2 = place(simulated)
-    refit = _placement(to_fold_plane(strip, simulated), target)
+    refit = planar_placement(to_fold_plane(strip, simulated), target)
     sim_refit = to_fold_plane(strip, simulated) @ refit[0].T + refit[1]
     hinges = []
     for i, h in enumerate(relaxed.hinges):
